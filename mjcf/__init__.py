@@ -1,0 +1,1 @@
+"""MJCF model files shipped with railmj (installed as the ``railmj.mjcf`` package)."""

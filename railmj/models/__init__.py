@@ -1,0 +1,1 @@
+"""Model builders: MJCF data files plus the networks railmj adds through MjSpec."""
