@@ -250,14 +250,41 @@ def _signature(node):
 
 @dataclass(frozen=True)
 class PortElement:
-    """One merged element acting on the extension ``w . [x, z_1 .. z_m]``."""
+    """One merged element acting on the extension ``w . [x, z_1 .. z_m]``.
+
+    ``kind`` is ``spring``, ``damper``, ``inerter`` or ``maxwell``: a spring and a
+    damper of the same series group in series with each other, realised without an
+    internal node (see :mod:`railmj.realise`); then ``prim`` is the spring and
+    ``prim2`` the damper.
+    """
 
     kind: str
     prim: _Prim
     w: np.ndarray  # (1 + nnode,)
+    prim2: _Prim | None = None
 
     def value(self, values: Mapping[str, float]) -> float:
         return self.prim.value(values)
+
+    def damper_value(self, values: Mapping[str, float]) -> float:
+        return self.prim2.value(values)
+
+    def impedance(self, s, values: Mapping[str, float]):
+        """Displacement impedance ``F / x`` [N/m] at complex ``s``."""
+        v = self.value(values)
+        if self.kind == "spring":
+            return v + 0 * s
+        if self.kind == "damper":
+            return v * s
+        if self.kind == "inerter":
+            return v * s * s
+        c = self.damper_value(values)
+        return 1.0 / (1.0 / v + 1.0 / (c * s))
+
+    def label(self) -> str:
+        if self.kind == "maxwell":
+            return f"({self.prim.label()} — {self.prim2.label()})"
+        return self.prim.label()
 
 
 @dataclass(frozen=True)
@@ -279,15 +306,47 @@ class PortModel:
                 out[int(nz[0])] = k
         return out
 
-    def matrices(
-        self, values: Mapping[str, float]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Inertance, damping and stiffness matrices over ``[x, z]`` (kg, N s/m, N/m)."""
+    def matrices(self, values: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Inertance, damping and stiffness matrices over ``[x, z]`` (kg, N s/m, N/m).
+
+        A Maxwell element counts with its spring in the stiffness and its damper in the
+        damping matrix (for structural checks; it is not exact dynamics).
+        """
         n = 1 + self.nnode
         mats = {k: np.zeros((n, n)) for k in ELEMENT_UNITS}
         for e in self.elements:
-            mats[e.kind] += e.value(values) * np.outer(e.w, e.w)
+            ww = np.outer(e.w, e.w)
+            if e.kind == "maxwell":
+                mats["spring"] += e.value(values) * ww
+                mats["damper"] += e.damper_value(values) * ww
+            else:
+                mats[e.kind] += e.value(values) * ww
         return mats["inerter"], mats["damper"], mats["spring"]
+
+    def impedance_matrix(self, s: complex, values: Mapping[str, float]) -> np.ndarray:
+        """``sum_e Z_e(s) w_e w_e^T`` over ``[x, z]`` [N/m]."""
+        n = 1 + self.nnode
+        Z = np.zeros((n, n), dtype=complex)
+        for e in self.elements:
+            Z += e.impedance(s, values) * np.outer(e.w, e.w)
+        return Z
+
+    def port_impedance(self, s: complex, values: Mapping[str, float]) -> complex:
+        """Impedance at the port with the internal nodes eliminated [N/m]."""
+        Z = self.impedance_matrix(s, values)
+        if self.nnode == 0:
+            return complex(Z[0, 0])
+        return complex(Z[0, 0] - Z[0, 1:] @ np.linalg.solve(Z[1:, 1:], Z[1:, 0]))
+
+
+def _maxwell_pair(kids) -> tuple[list, tuple | None]:
+    """Split a series group's children into the rest and a (spring, damper) pair."""
+    springs = [k for k in kids if isinstance(k, _Prim) and k.kind == "spring"]
+    dampers = [k for k in kids if isinstance(k, _Prim) and k.kind == "damper"]
+    if springs and dampers:
+        pair = (springs[0], dampers[0])
+        return [k for k in kids if k is not pair[0] and k is not pair[1]], pair
+    return list(kids), None
 
 
 def _port_elements(node, w: np.ndarray, counter: list[int], out: list, nmax: int) -> None:
@@ -299,18 +358,33 @@ def _port_elements(node, w: np.ndarray, counter: list[int], out: list, nmax: int
         for k in kids:
             _port_elements(k, w, counter, out, nmax)
         return
+    rest_kids, pair = _maxwell_pair(kids)
     # Children that carry an inerter go first: their extension is then a bare node
     # coordinate, which the realisation can make the flywheel's own hinge (exact, no
-    # light node and no soft constraint on it).
-    kids = sorted(kids, key=lambda k: 0 if _has_inerter(k) else 1)
+    # light node and no soft constraint on it). A spring-damper pair goes last.
+    items = sorted(rest_kids, key=lambda k: 0 if _has_inerter(k) else 1)
+    if pair is not None:
+        items.append(pair)
     rest = w.copy()
-    for k in kids[:-1]:
+    for k in items[:-1]:
         wi = np.zeros(nmax)
         wi[1 + counter[0]] = 1.0
         counter[0] += 1
         rest = rest - wi
-        _port_elements(k, wi, counter, out, nmax)
-    _port_elements(kids[-1], rest, counter, out, nmax)
+        _emit(k, wi, counter, out, nmax)
+    _emit(items[-1], rest, counter, out, nmax)
+
+
+def _emit(item, w, counter, out, nmax) -> None:
+    if (
+        isinstance(item, tuple)
+        and len(item) == 2
+        and isinstance(item[0], _Prim)
+        and isinstance(item[1], _Prim)
+    ):
+        out.append(PortElement("maxwell", item[0], w, item[1]))
+    else:
+        _port_elements(item, w, counter, out, nmax)
 
 
 def _has_inerter(node) -> bool:
@@ -324,8 +398,11 @@ def _count_nodes(node) -> int:
     if isinstance(node, _Prim):
         return 0
     tag, kids = node
-    own = len(kids) - 1 if tag == "S" else 0
-    return own + sum(_count_nodes(k) for k in kids)
+    if tag == "S":
+        rest, pair = _maxwell_pair(kids)
+        own = len(rest) + (1 if pair else 0) - 1
+        return own + sum(_count_nodes(k) for k in rest)
+    return sum(_count_nodes(k) for k in kids)
 
 
 # ----------------------------------------------------------------- state space
@@ -356,9 +433,7 @@ class NetworkStateSpace:
         if self.nstate:
             eye = np.eye(self.nstate)
             flat = s.ravel()
-            extra = np.array(
-                [self.C @ np.linalg.solve(si * eye - self.A, self.B) for si in flat]
-            )
+            extra = np.array([self.C @ np.linalg.solve(si * eye - self.A, self.B) for si in flat])
             out = out + extra.reshape(s.shape)
         return out
 
@@ -571,7 +646,7 @@ class Network:
         if kv.min() > 1e-12:
             return
         direction = null @ kvec[:, 0]
-        bad = [e.prim.label() for e in pm.elements if abs(e.w[1:] @ direction) > 1e-9]
+        bad = [e.label() for e in pm.elements if abs(e.w[1:] @ direction) > 1e-9]
         raise NetworkError(
             f"network {self.name or ''} ({self.describe()}) has an internal node with no "
             f"inertia and no stiffness: the node joining {bad} has no rest position "
@@ -608,9 +683,7 @@ def _check_value(param: str, kind: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise NetworkError(
-            f"{kind} {param} must be a number [{unit}], got {value!r}"
-        ) from None
+        raise NetworkError(f"{kind} {param} must be a number [{unit}], got {value!r}") from None
     if math.isnan(v):
         raise NetworkError(f"{kind} {param} must be a number [{unit}], got NaN")
     if v < 0:

@@ -193,8 +193,7 @@ def _terminal_coefs(terminal: Terminal, what: str) -> dict[str, float]:
         return {terminal: 1.0}
     if not isinstance(terminal, Mapping):
         raise ModelError(
-            f"{what} must be a joint name, a mapping joint->coefficient or None, "
-            f"got {terminal!r}"
+            f"{what} must be a joint name, a mapping joint->coefficient or None, got {terminal!r}"
         )
     out = {}
     for j, c in terminal.items():
@@ -223,6 +222,13 @@ class _FlywheelRecord:
 
 
 @dataclass
+class _MaxwellRecord:
+    element: object
+    tendon: str
+    actuator: str
+
+
+@dataclass
 class NetworkHandle:
     """What :func:`add_network` put in the spec (names), ready to :meth:`bind`."""
 
@@ -237,6 +243,7 @@ class NetworkHandle:
     node_index: list[int] = field(default_factory=list)
     tendons: list[_TendonRecord] = field(default_factory=list)
     flywheels: list[_FlywheelRecord] = field(default_factory=list)
+    maxwells: list[_MaxwellRecord] = field(default_factory=list)
 
     def bind(self, model: mujoco.MjModel) -> BoundNetwork:
         """Resolve names to ids in a compiled ``model`` and apply the coupling."""
@@ -293,9 +300,7 @@ def add_network(
                 f"(joints: {sorted(joint_names)})"
             )
     if not any(abs(c) > 0 for c in term.values()):
-        raise ModelError(
-            f"network {name!r}: its terminals cancel (extension is identically 0)"
-        )
+        raise ModelError(f"network {name!r}: its terminals cancel (extension is identically 0)")
     try:
         port = network.port_model()
     except NetworkError as exc:
@@ -313,9 +318,7 @@ def add_network(
     def add_flywheel(fname: str, e) -> None:
         J = e.value(network.values) * r * r
         body = spec.worldbody.add_body(name=fname, pos=pos, mass=1e-3, inertia=[J, J, J])
-        body.add_joint(
-            name=f"{fname}/theta", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0]
-        )
+        body.add_joint(name=f"{fname}/theta", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
         body.add_geom(
             name=f"{fname}/geom",
             type=mujoco.mjtGeom.mjGEOM_CYLINDER,
@@ -338,9 +341,7 @@ def add_network(
             nfly += 1
             add_flywheel(fname, port.elements[fly_nodes[i]])
             h.flywheels.append(
-                _FlywheelRecord(
-                    port.elements[fly_nodes[i]], fname, f"{fname}/theta", None, None
-                )
+                _FlywheelRecord(port.elements[fly_nodes[i]], fname, f"{fname}/theta", None, None)
             )
             node_coord.append((f"{fname}/theta", r))
         else:
@@ -348,9 +349,7 @@ def add_network(
             body = spec.worldbody.add_body(
                 name=bname, pos=pos, mass=masses[i], inertia=[masses[i]] * 3
             )
-            body.add_joint(
-                name=f"{bname}/z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0]
-            )
+            body.add_joint(name=f"{bname}/z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
             h.node_bodies.append(bname)
             h.node_index.append(i)
             h.node_joints.append(f"{bname}/z")
@@ -370,7 +369,7 @@ def add_network(
     # springs and dampers on the same extension share a tendon
     groups: dict[tuple, _TendonRecord] = {}
     for e in port.elements:
-        if e.kind == "inerter":
+        if e.kind in ("inerter", "maxwell"):
             continue
         key = tuple(np.round(e.w, 12))
         if key not in groups:
@@ -384,6 +383,24 @@ def add_network(
         ten.damping = [sum(e.value(network.values) for e in rec.dampers), 0.0, 0.0]
         ten.springlength = [0.0, 0.0]
         h.tendons.append(rec)
+
+    # spring-damper pairs in series: an actuator with first-order (filter) dynamics on
+    # a tendon T. Its activation is the damper's extension u: u' = (T - u)/tau with
+    # tau = c/k, force -k (T - u). The control must follow T at every stage
+    # (railmj.callbacks.NetworkControls does that), which makes the pair exact with no
+    # internal node.
+    for k, e in enumerate(x for x in port.elements if x.kind == "maxwell"):
+        tname = f"{name}/maxwell{k}"
+        ten = spec.add_tendon(name=tname)
+        for j, c in coefs_of(e.w).items():
+            ten.wrap_joint(j, c)
+        kk, cc = e.value(network.values), e.damper_value(network.values)
+        act = spec.add_actuator(name=f"{tname}/act", target=tname)
+        act.trntype = mujoco.mjtTrn.mjTRN_TENDON
+        _set_maxwell(act, kk, cc)
+        act.ctrllimited = 0
+        act.actlimited = 0
+        h.maxwells.append(_MaxwellRecord(e, tname, f"{tname}/act"))
 
     # remaining inerters: flywheel coupled by a tendon equality (soft constraint)
     for k, e in enumerate(port.elements):
@@ -409,6 +426,16 @@ def add_network(
     return h
 
 
+def _set_maxwell(act, k: float, c: float) -> None:
+    """Spec actuator fields of a spring k [N/m] in series with a damper c [N s/m]."""
+    act.dyntype = mujoco.mjtDyn.mjDYN_FILTER
+    act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    act.dynprm = [c / k] + [0.0] * 9
+    act.gainprm = [k] + [0.0] * 9
+    act.biasprm = [0.0, -k] + [0.0] * 8
+
+
 class BoundNetwork:
     """A realised network resolved in a compiled model; values changeable in place."""
 
@@ -424,6 +451,12 @@ class BoundNetwork:
             self._fly_tendon = [model.tendon(f.tendon).id for f in coupled]
             self._fly_eq = [model.equality(f.equality).id for f in coupled]
             self._node_body = [model.body(b).id for b in handle.node_bodies]
+            self.maxwell_actuators = np.array(
+                [model.actuator(x.actuator).id for x in handle.maxwells], dtype=int
+            )
+            self.maxwell_tendons = np.array(
+                [model.tendon(x.tendon).id for x in handle.maxwells], dtype=int
+            )
         except KeyError as exc:
             raise ModelError(
                 f"network {handle.name!r} is not in this model (missing {exc}); "
@@ -451,10 +484,7 @@ class BoundNetwork:
         m = model if model is not None else self.model
         net = self.handle.network
         new = net.with_values(**{**self.values, **values})
-        if (
-            new.signature() != net.signature()
-            or new.port_model().nnode != self.handle.port.nnode
-        ):
+        if new.signature() != net.signature() or new.port_model().nnode != self.handle.port.nnode:
             raise NetworkError(
                 f"network {self.name!r}: setting {values} changes its topology from "
                 f"{net.describe()} to {new.describe()}; rebuild the model"
@@ -463,6 +493,11 @@ class BoundNetwork:
         for tid, rec in zip(self._tendon_ids, self.handle.tendons, strict=True):
             m.tendon_stiffness[tid] = sum(e.value(self.values) for e in rec.springs)
             m.tendon_damping[tid] = sum(e.value(self.values) for e in rec.dampers)
+        for aid, rec in zip(self.maxwell_actuators, self.handle.maxwells, strict=True):
+            k, c = rec.element.value(self.values), rec.element.damper_value(self.values)
+            m.actuator_dynprm[aid, 0] = c / k
+            m.actuator_gainprm[aid, 0] = k
+            m.actuator_biasprm[aid, 1] = -k
         r = self.coupling.radius
         for bid, f in zip(self._fly_body, self.handle.flywheels, strict=True):
             J = f.element.value(self.values) * r * r
@@ -512,9 +547,7 @@ class BoundNetwork:
         """Physical end stiffness/damping/inertance of each flywheel coupling."""
         m = model if model is not None else self.model
         return [
-            coupling_equivalent(
-                m.eq_solref[e], m.eq_solimp[e], float(m.tendon_invweight0[t])
-            )
+            coupling_equivalent(m.eq_solref[e], m.eq_solimp[e], float(m.tendon_invweight0[t]))
             for t, e in zip(self._fly_tendon, self._fly_eq, strict=True)
         ]
 

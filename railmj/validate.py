@@ -6,14 +6,18 @@ suite repeats these comparisons against a second, independently written referenc
 
 Tolerances
 ----------
-* 1 % of peak (model A ideal, model B): MuJoCo's ``implicitfast`` step is first-order;
-  at dt = 1e-4 s and the models' highest natural frequency (~8 Hz, omega dt ~ 5e-3) its
-  phase error over 5–10 s stays below ~0.5 % of peak, so 1 % leaves margin without
-  hiding a wrong element (a missing inerter changes the response by > 10 %).
+All runs use RK4 at dt = 1e-3 s: every force is evaluated at the stage state (the
+spring–damper actuators' controls included), so the integration error is O(dt^4)
+(~1e-8 of peak on the networks without inerters, as measured).
+
+* 1 % of peak (model A ideal, model B), the issue's floor: measured errors are
+  1e-8–3e-4, the larger ones from the soft flywheel coupling (constant impedance
+  0.9999, i.e. a 1e-4-relative compliance); a wrong or missing element changes the
+  response by > 10 %, so the check cannot pass by accident.
 * 5 % of peak for the compliant coupling: the prediction uses the same ideal model plus
   the coupling's physical end stiffness and parasitic inertance reported by
-  :meth:`~railmj.realise.BoundNetwork.coupling_equivalents`; the ringing (~25 Hz) is
-  resolved with omega dt ~ 0.016, whose first-order phase drift over 5 s is a few %.
+  :meth:`~railmj.realise.BoundNetwork.coupling_equivalents`; the ringing (~31 Hz) is
+  resolved with omega dt ~ 0.2, where RK4's phase error over 5 s is ~1 %.
 * location matrices: direct V (three columns, so three realised networks), and V from
   the eigen- and from the singular-value decomposition of ``Lm = V V^T`` (two columns)
   are different realisations of the same ideal system; each must match the analytic
@@ -50,7 +54,8 @@ V_EXAMPLE = np.array([[1.0, 1.0, 5.0], [-1.0, -34.6, 0.0]])
 #: a deliberately compliant flywheel coupling for model A [N/m]
 COMPLIANT_END_STIFFNESS = 2.0e7
 
-DT = 1e-4
+DT = 1e-3
+INTEGRATOR = "rk4"
 FORCINGS = {
     "harmonic": {"Fs1": Harmonic(1.0e4, 1.2), "Fs2": Harmonic(1.5e3, 3.1, 0.4)},
     "step": {"Fs1": Step(1.0e4), "Fs2": Step(1.5e3)},
@@ -126,7 +131,7 @@ def compliant_model_a_reference(end: dict) -> object:
 def model_a_checks() -> list[Check]:
     force = {"F_ext": Step(1.0e4)}
     checks = []
-    tm = build_model_a(timestep=DT)
+    tm = build_model_a(timestep=DT, integrator=INTEGRATOR)
     sim = simulate_two_mass(tm, 5.0, force)
     ideal = analytic_model_a().response(sim["t"], force)
     checks.append(
@@ -140,7 +145,9 @@ def model_a_checks() -> list[Check]:
 
     # compliant coupling, no end damping: ringing appears and is predicted
     tmc = build_model_a(
-        timestep=DT, coupling=InerterCoupling(end_stiffness=COMPLIANT_END_STIFFNESS)
+        timestep=DT,
+        integrator=INTEGRATOR,
+        coupling=InerterCoupling(end_stiffness=COMPLIANT_END_STIFFNESS),
     )
     end = tmc.networks[0].coupling_equivalents()[0]
     simc = simulate_two_mass(tmc, 5.0, force)
@@ -183,6 +190,7 @@ def model_a_checks() -> list[Check]:
     ce = 2.0 * np.sqrt(COMPLIANT_END_STIFFNESS * _ringing_mass())
     tmd = build_model_a(
         timestep=DT,
+        integrator=INTEGRATOR,
         coupling=InerterCoupling(end_stiffness=COMPLIANT_END_STIFFNESS, end_damping=ce),
     )
     simd = simulate_two_mass(tmd, 5.0, force)
@@ -208,8 +216,7 @@ def _ringing_mass() -> float:
 
 def _ringing_frequency(end: dict) -> float:
     return float(
-        np.sqrt(end["end_stiffness"] / (_ringing_mass() + end["end_inertance"]))
-        / (2 * np.pi)
+        np.sqrt(end["end_stiffness"] / (_ringing_mass() + end["end_inertance"])) / (2 * np.pi)
     )
 
 
@@ -217,7 +224,7 @@ def model_b_checks(layouts=("L1", "L2", "L3", "L4", "L5", "L6")) -> list[Check]:
     checks = []
     for lay in layouts:
         for fname, forcing in FORCINGS.items():
-            tm = build_model_b(lay, timestep=DT)
+            tm = build_model_b(lay, timestep=DT, integrator=INTEGRATOR)
             sim = simulate_two_mass(tm, 10.0, forcing)
             ref = analytic_model_b(lay).response(sim["t"], forcing)
             for k, q in enumerate(("x1", "x2")):
@@ -237,7 +244,7 @@ def location_checks(layout_name: str = "L6") -> list[Check]:
     V = V_EXAMPLE
     Lm = V @ V.T
     direct = simulate_two_mass(
-        build_model_b(layout_name, location=V, timestep=DT), 10.0, forcing
+        build_model_b(layout_name, location=V, timestep=DT, integrator=INTEGRATOR), 10.0, forcing
     )
     ref = analytic_model_b(layout_name, location=V).response(direct["t"], forcing)
     checks = [
@@ -251,7 +258,9 @@ def location_checks(layout_name: str = "L6") -> list[Check]:
     for method in ("eig", "svd"):
         Vd = lm_from_vvt(Lm, method)
         sim = simulate_two_mass(
-            build_model_b(layout_name, location=Vd, timestep=DT), 10.0, forcing
+            build_model_b(layout_name, location=Vd, timestep=DT, integrator=INTEGRATOR),
+            10.0,
+            forcing,
         )
         for k, q in enumerate(("x1", "x2")):
             checks.append(

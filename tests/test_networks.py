@@ -47,9 +47,7 @@ def test_two_mass_layouts_match_hand_formulas():
         "L3": p["ky"] / s + 1 / (s / p["ks"] + 1 / p["cs"]),
         "L4": p["ky"] / s + 1 / (s / p["ks"] + 1 / p["cs"]) + p["bs"] * s,
         "L5": p["ky"] / s + 1 / (s / p["ks"] + 1 / p["cs"] + 1 / (p["bs"] * s)),
-        "L6": p["ky"] / s
-        + 1 / (s / p["ks"] + 1 / p["cs"] + 1 / (p["bs"] * s))
-        + p["bs2"] * s,
+        "L6": p["ky"] / s + 1 / (s / p["ks"] + 1 / p["cs"] + 1 / (p["bs"] * s)) + p["bs2"] * s,
     }
     for name, y in hand.items():
         # the defaults of L1..L6 are the values of vehicles.md §B
@@ -90,12 +88,7 @@ def test_generic_networks_hand_circuits():
     p = GN
     gn1 = p["ky"] / s + 1 / (
         s / p["k1"]
-        + 1
-        / (
-            p["k2"] / s
-            + 1 / (s / p["k3"] + 1 / (p["b"] * s))
-            + 1 / (s / p["k4"] + 1 / p["c"])
-        )
+        + 1 / (p["k2"] / s + 1 / (s / p["k3"] + 1 / (p["b"] * s)) + 1 / (s / p["k4"] + 1 / p["c"]))
     )
     gn2 = (
         p["ky"] / s
@@ -207,15 +200,15 @@ def test_state_space_reproduces_impedance(name):
 
 def test_port_model_reproduces_impedance():
     """The node algebra used for the MuJoCo realisation equals the tree admittance."""
-    for name in ["Ly5", "Ly6", "GN1", "GN2", "S3"]:
+    for name in ["Ly3", "Ly5", "Ly6", "Lx2", "GN1", "GN2", "S1", "S3"]:
         spec = LAYOUTS[name]
         vals = {p: 1.0 + 0.1 * i for i, p in enumerate(spec.topology.params())}
         net = spec.network(**vals)
-        Bm, Cm, Km = net.port_model().matrices(net.values)
+        pm = net.port_model()
         for s in S:
-            D = Km + s * Cm + s**2 * Bm
-            Z = D[0, 0] - D[0, 1:] @ np.linalg.solve(D[1:, 1:], D[1:, 0])
-            np.testing.assert_allclose(Z, s * net.admittance(s), rtol=1e-10, err_msg=name)
+            np.testing.assert_allclose(
+                pm.port_impedance(s, net.values), s * net.admittance(s), rtol=1e-10, err_msg=name
+            )
 
 
 # ------------------------------------------------------------------ bad input

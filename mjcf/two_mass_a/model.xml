@@ -5,7 +5,7 @@
      actuator F_ext [N] (ctrl = force). SI units. -->
 <mujoco model="two_mass_a">
   <compiler angle="radian"/>
-  <option timestep="1e-4" integrator="implicitfast" gravity="0 0 0"/>
+  <option timestep="1e-3" integrator="RK4" gravity="0 0 0"/>
   <default>
     <default class="mass">
       <joint type="slide" axis="1 0 0"/>

@@ -5,7 +5,7 @@
      matrix. Forces Fs1, Fs2 [N] act through the actuators of the same names. SI units. -->
 <mujoco model="two_mass_b">
   <compiler angle="radian"/>
-  <option timestep="1e-4" integrator="implicitfast" gravity="0 0 0"/>
+  <option timestep="1e-3" integrator="RK4" gravity="0 0 0"/>
   <default>
     <default class="mass">
       <joint type="slide" axis="1 0 0"/>

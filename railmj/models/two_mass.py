@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from railmj.analytic import Harmonic, LinearModel, Step
+from railmj.callbacks import NetworkControls, control_callback
 from railmj.errors import ModelError, ParameterError, check_positive
 from railmj.layouts import layout
 from railmj.network import Network, inerter, parallel, spring
@@ -85,8 +86,8 @@ def build_model_a(
     m1: float = MODEL_A["m1"],
     m2: float = MODEL_A["m2"],
     coupling: InerterCoupling | None = None,
-    timestep: float = 1e-4,
-    integrator: str = "implicitfast",
+    timestep: float = 1e-3,
+    integrator: str = "rk4",
 ) -> TwoMassModel:
     """Model A: ``K`` to ground at mass 1, ``Ks ∥ b`` between the masses."""
     spec = mujoco.MjSpec.from_file(str(mjcf_path("two_mass_a", "model.xml")))
@@ -115,8 +116,8 @@ def build_model_b(
     *,
     location=None,
     coupling: InerterCoupling | None = None,
-    timestep: float = 1e-4,
-    integrator: str = "implicitfast",
+    timestep: float = 1e-3,
+    integrator: str = "rk4",
     **overrides: float,
 ) -> TwoMassModel:
     """Model B with ``network`` (a Network or a layout name L1..L6) between the masses.
@@ -176,39 +177,50 @@ def simulate_two_mass(
 ) -> dict[str, np.ndarray]:
     """Run from rest; returns ``t``, ``q`` (n, 2), ``v`` (n, 2), ``a`` (n, 2).
 
-    Forces are set through the model's motor actuators. A harmonic force is sampled at
-    the middle of each step (``t + dt/2``), which makes its zero-order hold second-order
-    accurate; a step force is exact from t = 0. Sample i is the state at
-    ``t = i dt`` (``data.time``), accelerations from ``mj_forward`` at that state.
+    Forces are set through the model's motor actuators from an ``mjcb_control``
+    callback, at every integrator stage: with RK4 at the stage time, with the one-stage
+    integrators at the middle of the step (``t + dt/2``, which makes the zero-order hold
+    of a harmonic force second-order accurate). A step force is exact from t = 0.
+    Sample i is the state at ``t = i dt``; accelerations from ``mj_forward`` there.
     """
     m = tm.model
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
-    act = {}
+    act = []
     for name, f in forcing.items():
         try:
-            act[m.actuator(name).id] = f
+            act.append((m.actuator(name).id, f))
         except KeyError:
             raise ModelError(
-                f"no force input {name!r} in {m.names[:20]!r}; inputs: "
-                f"{[m.actuator(i).name for i in range(m.nu)]}"
+                f"no force input {name!r}; inputs: {[m.actuator(i).name for i in range(m.nu)]}"
             ) from None
     dt = m.opt.timestep
+    shift = 0.0 if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 0.5 * dt
+    controls = NetworkControls(tm.networks)
+    sampling = [False]
+
+    def control(m_, d_):
+        controls(m_, d_)
+        t = d_.time + (0.0 if sampling[0] else shift)
+        for aid, f in act:
+            d_.ctrl[aid] = _force_value(f, t)
+
     n = int(round(duration / dt)) + 1
     qi, di = tm.qpos_index(), tm.dof_index()
     q = np.empty((n, 2))
     v = np.empty((n, 2))
     a = np.empty((n, 2))
     t = np.arange(n) * dt
-    for i in range(n):
-        for aid, f in act.items():
-            d.ctrl[aid] = _force_value(f, d.time + 0.5 * dt)
-        mujoco.mj_forward(m, d)
-        q[i] = d.qpos[qi]
-        v[i] = d.qvel[di]
-        a[i] = d.qacc[di]
-        if i + 1 < n:
-            mujoco.mj_step(m, d)
+    with control_callback(control):
+        for i in range(n):
+            sampling[0] = True
+            mujoco.mj_forward(m, d)
+            sampling[0] = False
+            q[i] = d.qpos[qi]
+            v[i] = d.qvel[di]
+            a[i] = d.qacc[di]
+            if i + 1 < n:
+                mujoco.mj_step(m, d)
     return {"t": t, "q": q, "v": v, "a": a}
 
 
