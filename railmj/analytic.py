@@ -40,9 +40,7 @@ class Harmonic:
     phase: float = 0.0
 
     def __call__(self, t):
-        return self.amplitude * np.sin(
-            2 * np.pi * self.frequency * np.asarray(t) + self.phase
-        )
+        return self.amplitude * np.sin(2 * np.pi * self.frequency * np.asarray(t) + self.phase)
 
 
 @dataclass
@@ -98,9 +96,7 @@ class LinearModel:
             bs[name] = b
         return A, bs
 
-    def response(
-        self, t: np.ndarray, forcing: dict[str, Step | Harmonic]
-    ) -> dict[str, np.ndarray]:
+    def response(self, t: np.ndarray, forcing: dict[str, Step | Harmonic]) -> dict[str, np.ndarray]:
         """Exact response from rest at uniformly spaced times ``t`` (t[0] = 0).
 
         Returns ``q`` (nt, n), ``v`` (nt, n) and ``a`` (nt, n). The forcing signals are

@@ -98,9 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"railmj {railmj.__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
-    c = sub.add_parser(
-        "check-model", help="compile an MJCF file, list its parts, report warnings"
-    )
+    c = sub.add_parser("check-model", help="compile an MJCF file, list its parts, report warnings")
     c.add_argument("file", help="MJCF model file (.xml)")
     c.add_argument("--duration", type=float, default=1.0, help="seconds to run (default 1)")
     c.add_argument("--json", action="store_true", help="print JSON")

@@ -1,42 +1,154 @@
-"""Sub-commands of ``railmj`` beyond the basics (demo, run, ...)."""
+"""Sub-commands of ``railmj`` beyond the basics: demo, run."""
 
 from __future__ import annotations
 
 import json
+import sys
 import time
+from pathlib import Path
 
-__all__ = ["register"]
+from railmj.errors import ConfigError
+
+__all__ = ["DEMO_CONFIG", "register"]
+
+#: The main job on its embedded default: the two-axle vehicle with Ly1 on a seeded
+#: standard track (ERRI B176 low-disturbance alignment, 3-150 m) at 31 m/s.
+DEMO_CONFIG = {
+    "vehicle": {"suspension": {"lateral": {"layout": "Ly1", "Ky": 2.555e5, "c": 1.51e4}}},
+    "track": {"kind": "erri-low", "seed": 1, "length": 1500.0, "channels": ["lateral"]},
+    "simulation": {"speed": 31.0, "duration": 40.0, "settle": 10.0},
+}
+
+
+def _load_run_config(args) -> dict:
+    from railmj.config import apply_overrides, load_toml
+    from railmj.simulate import RUN_KEYS
+
+    cfg = load_toml(args.config) if args.config else {}
+    if args.config:
+        base = Path(args.config).resolve().parent
+        vfile = cfg.get("vehicle", {}).get("file")
+        if vfile and not Path(vfile).is_absolute():
+            cfg["vehicle"]["file"] = str(base / vfile)
+        tpath = cfg.get("track", {}).get("path")
+        if tpath and not Path(tpath).is_absolute():
+            cfg["track"]["path"] = str(base / tpath)
+    return apply_overrides(cfg, args.set or [], RUN_KEYS)
+
+
+def _print_summary(summary: dict, out=sys.stdout) -> None:
+    print(
+        f"railmj run: {summary['lateral_layout']} / {summary['longitudinal_layout']} on "
+        f"'{summary['track']}' at {summary['speed']:.2f} m/s, {summary['duration']:.2f} s "
+        f"({summary['steps']} steps of {summary['timestep'] * 1e3:.3f} ms, "
+        f"{summary['integrator']}, {summary['wall_time']:.1f} s wall)",
+        file=out,
+    )
+    print(
+        f"  RMS lateral carbody acceleration at CoG : {summary['rms_lateral_accel_cog']:.5f} m/s^2",
+        file=out,
+    )
+    peak = summary["peak_lateral_accel_cog"]
+    print(f"  peak lateral carbody acceleration       : {peak:.5f} m/s^2", file=out)
+    print(f"  mean T-gamma                            : {summary['tgamma_mean']:.4f} N", file=out)
+    for k, v in summary["tgamma_per_wheel"].items():
+        print(f"    T-gamma {k:<12}                  : {v:.4f} N", file=out)
+
+
+def _execute(cfg: dict, args) -> int:
+    from railmj.results import save_run
+    from railmj.simulate import simulate
+
+    method = getattr(args, "method", "time")
+    if method == "frequency":
+        from railmj.linear import frequency_run
+
+        summary = frequency_run(cfg)
+        result = None
+    else:
+        result = simulate(cfg)
+        summary = result.summary()
+    written = {}
+    if args.out and result is not None:
+        written = {k: str(v) for k, v in save_run(result, args.out).items()}
+    elif args.out:
+        from railmj.results import write_json
+
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        written = {"summary": str(write_json(Path(args.out) / "summary.json", summary))}
+    if args.rerun:
+        if result is None:
+            raise ConfigError("--rerun needs a time-domain run (--method time)")
+        from railmj.runrecord import record_run
+
+        written["rerun"] = str(record_run(result, args.rerun))
+    if args.json:
+        print(json.dumps({**summary, "files": written}, indent=2))
+    else:
+        _print_summary(summary)
+        for k, v in written.items():
+            print(f"  wrote {k}: {v}")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    return _execute(_load_run_config(args), args)
 
 
 def _cmd_demo(args) -> int:
-    from railmj.validate import model_a_checks
+    from railmj.config import apply_overrides
+    from railmj.simulate import RUN_KEYS
 
+    cfg = apply_overrides(DEMO_CONFIG, args.set or [], RUN_KEYS)
+    if not args.json:
+        print(
+            "railmj demo: the two-axle vehicle (vehicles.md §C), lateral layout Ly1, on a "
+            "seeded ERRI low-disturbance track at 31 m/s"
+        )
     t0 = time.perf_counter()
-    checks = model_a_checks()
-    wall = time.perf_counter() - t0
-    if args.json:
-        print(
-            json.dumps(
-                {
-                    "demo": "two-mass model A",
-                    "wall_time": wall,
-                    "checks": [c.as_dict() for c in checks],
-                },
-                indent=2,
-            )
-        )
-    else:
-        print(
-            "railmj demo: validation model A (vehicles.md §A) — a flywheel inerter in "
-            "MuJoCo against the ideal inerter"
-        )
-        for c in checks:
-            print("  " + c.line())
-        print(f"({wall:.1f} s)")
-    return 0 if all(c.passed for c in checks) else 1
+    rc = _execute(cfg, args)
+    if not args.json:
+        print(f"  replay offline with:  rerun {args.rerun}   ({time.perf_counter() - t0:.1f} s)")
+    return rc
 
 
 def register(sub) -> None:
-    d = sub.add_parser("demo", help="run the main demonstration on the embedded default")
-    d.add_argument("--json", action="store_true", help="print JSON")
-    d.set_defaults(func=_cmd_demo)
+    d = sub.add_parser(
+        "demo",
+        help="run the main job on the embedded default (two-axle, Ly1, "
+        "31 m/s) and write a rerun recording",
+    )
+    d.add_argument(
+        "--rerun",
+        default="railmj-demo.rrd",
+        metavar="FILE.rrd",
+        help="recording to write (default railmj-demo.rrd)",
+    )
+    d.add_argument("--out", metavar="DIR", help="also write summary/time series/config here")
+    d.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config value")
+    d.add_argument("--json", action="store_true", help="print the summary as JSON")
+    d.set_defaults(func=_cmd_demo, method="time")
+
+    r = sub.add_parser("run", help="run a vehicle over a track from a TOML config")
+    r.add_argument("config", nargs="?", help="run config (.toml); omitted: all defaults")
+    r.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override any config value, e.g. --set simulation.speed=25 "
+        "--set vehicle.suspension.longitudinal.Kx=2e6 (repeatable)",
+    )
+    r.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write summary.json, timeseries.npz and the resolved config.toml",
+    )
+    r.add_argument("--rerun", metavar="FILE.rrd", help="write a rerun recording")
+    r.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    r.add_argument(
+        "--method",
+        choices=["time", "frequency"],
+        default="time",
+        help="time-domain simulation (default) or linear frequency-domain ride",
+    )
+    r.set_defaults(func=_cmd_run)

@@ -749,8 +749,7 @@ def _contact_kind(cfg: Mapping) -> str:
         kind = "ellipse"
     else:
         raise ConfigError(
-            f"creep law config must describe the contact by {_CONTACT_HELP}; "
-            f"got keys {sorted(cfg)}"
+            f"creep law config must describe the contact by {_CONTACT_HELP}; got keys {sorted(cfg)}"
         )
     required, optional = _CONTACT_KINDS[kind]
     missing = required - keys
@@ -790,14 +789,10 @@ def _contact_from_config(cfg: Mapping) -> dict:
         E = check_positive("E", cfg.get("E", E_STEEL), "Pa")
         nu = _check_nu(cfg.get("nu", NU_STEEL))
         extra = {k: cfg[k] for k in ("C11", "C22", "C23") if k in cfg}
-        f11, f22, f23 = seed_creep_coefficients(
-            cfg["normal_load"], cfg["r0"], E, nu, **extra
-        )
+        f11, f22, f23 = seed_creep_coefficients(cfg["normal_load"], cfg["r0"], E, nu, **extra)
         out["f"] = (f11, f22, f23, 0.0)
         # The seed's patch is a circle with the same product ab.
-        ab = (1.5 * (1.0 - nu**2) * float(cfg["normal_load"]) * float(cfg["r0"]) / E) ** (
-            2.0 / 3.0
-        )
+        ab = (1.5 * (1.0 - nu**2) * float(cfg["normal_load"]) * float(cfg["r0"]) / E) ** (2.0 / 3.0)
         out["patch"] = (np.sqrt(ab), np.sqrt(ab), E / (2.0 * (1.0 + nu)))
     return out
 
@@ -843,9 +838,7 @@ def make_creep_law(config: Mapping) -> CreepLaw:
     ('johnson-vermeulen', 0.6)
     """
     if not isinstance(config, Mapping):
-        raise ConfigError(
-            f"creep law config must be a mapping, got {type(config).__name__}"
-        )
+        raise ConfigError(f"creep law config must be a mapping, got {type(config).__name__}")
     if "law" not in config:
         raise ConfigError(f"creep law config needs 'law', one of {list(CREEP_LAWS)}")
     raw = config["law"]

@@ -52,9 +52,7 @@ def check_finite(name: str, value: float, unit: str) -> float:
     return v
 
 
-def check_positive(
-    name: str, value: float, unit: str, *, allow_zero: bool = False
-) -> float:
+def check_positive(name: str, value: float, unit: str, *, allow_zero: bool = False) -> float:
     """Return ``float(value)`` if it is finite and > 0 (or >= 0), else raise."""
     v = check_finite(name, value, unit)
     if v < 0 or (v == 0 and not allow_zero):

@@ -160,9 +160,7 @@ _SPECS = [
         "GN1",
         parallel(
             K("ky"),
-            series(
-                K("k1"), parallel(K("k2"), series(K("k3"), B("b")), series(K("k4"), C("c")))
-            ),
+            series(K("k1"), parallel(K("k2"), series(K("k3"), B("b")), series(K("k4"), C("c")))),
         ),
         "ky/s + GN1(k1..k4, c, b)",
         ("k1", "k2", "k3", "k4", "c", "b"),

@@ -59,9 +59,7 @@ def describe_model(model: mujoco.MjModel) -> dict:
         joints.append(
             {
                 "name": mujoco.mj_id2name(model, O.mjOBJ_JOINT, i) or f"#{i}",
-                "type": mujoco.mjtJoint(model.jnt_type[i])
-                .name.removeprefix("mjJNT_")
-                .lower(),
+                "type": mujoco.mjtJoint(model.jnt_type[i]).name.removeprefix("mjJNT_").lower(),
                 "body": mujoco.mj_id2name(model, O.mjOBJ_BODY, model.jnt_bodyid[i]),
             }
         )
@@ -102,9 +100,7 @@ def describe_model(model: mujoco.MjModel) -> dict:
         "equalities": eqs,
         "flywheels": flywheels,
         "timestep_s": float(model.opt.timestep),
-        "integrator": mujoco.mjtIntegrator(model.opt.integrator).name.removeprefix(
-            "mjINT_"
-        ),
+        "integrator": mujoco.mjtIntegrator(model.opt.integrator).name.removeprefix("mjINT_"),
         "nq": int(model.nq),
         "nv": int(model.nv),
     }

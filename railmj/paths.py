@@ -15,7 +15,5 @@ def mjcf_path(*parts: str) -> Path:
     root = Path(str(resources.files("railmj.mjcf")))
     p = root.joinpath(*parts)
     if not p.exists():
-        raise DataFileNotFoundError(
-            f"shipped model file {'/'.join(parts)!r} not found at {p}"
-        )
+        raise DataFileNotFoundError(f"shipped model file {'/'.join(parts)!r} not found at {p}")
     return p

@@ -149,9 +149,7 @@ def _as_float_array(what: str, value: object) -> np.ndarray:
     try:
         return np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ParameterError(
-            f"{what} must be numeric, got {type(value).__name__}"
-        ) from None
+        raise ParameterError(f"{what} must be numeric, got {type(value).__name__}") from None
 
 
 def _check_times(times: object) -> np.ndarray:
@@ -204,18 +202,14 @@ def _check_series(what: str, value: object, n: int, n_name: str) -> np.ndarray:
 def _check_polyline(what: str, value: object) -> np.ndarray:
     a = _as_float_array(what, value)
     if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < 2:
-        raise ParameterError(
-            f"{what} must have shape (m, 3) with m >= 2 [m], got {a.shape}"
-        )
+        raise ParameterError(f"{what} must have shape (m, 3) with m >= 2 [m], got {a.shape}")
     return _check_all_finite(what, a, "m")
 
 
 def _check_body(body: object, n: int) -> tuple[BodyTrace, np.ndarray, np.ndarray]:
     """Check one body against ``n`` samples; return it with position and xyzw quats."""
     if not isinstance(body, BodyTrace):
-        raise ParameterError(
-            f"bodies must hold BodyTrace objects, got {type(body).__name__}"
-        )
+        raise ParameterError(f"bodies must hold BodyTrace objects, got {type(body).__name__}")
     name = _check_entity_name("body name", body.name)
     if body.shape not in _SHAPES:
         raise ParameterError(
@@ -226,8 +220,7 @@ def _check_body(body: object, n: int) -> tuple[BodyTrace, np.ndarray, np.ndarray
     if size.shape != (k,) or not np.all(np.isfinite(size)) or np.any(size <= 0):
         spec = "half sizes (x, y, z)" if body.shape == "box" else "(radius, length)"
         raise ParameterError(
-            f"size of {name} ({body.shape}) must be {k} positive {spec} [m], "
-            f"got {body.size!r}"
+            f"size of {name} ({body.shape}) must be {k} positive {spec} [m], got {body.size!r}"
         )
     pos = _check_column(f"position of {name}", body.position, n, 3, "len(times)")
     _check_all_finite(f"position of {name}", pos, "m")
@@ -237,12 +230,8 @@ def _check_body(body: object, n: int) -> tuple[BodyTrace, np.ndarray, np.ndarray
         raise ParameterError(f"quat_wxyz of {name} must have non-zero norm, got a zero row")
     if body.color is not None:
         c = body.color
-        if len(c) != 3 or not all(
-            isinstance(v, (int, np.integer)) and 0 <= v <= 255 for v in c
-        ):
-            raise ParameterError(
-                f"color of {name} must be three integers 0-255 (RGB), got {c!r}"
-            )
+        if len(c) != 3 or not all(isinstance(v, (int, np.integer)) and 0 <= v <= 255 for v in c):
+            raise ParameterError(f"color of {name} must be three integers 0-255 (RGB), got {c!r}")
     return body, pos, quat[:, [1, 2, 3, 0]]  # MuJoCo wxyz -> rerun xyzw
 
 
@@ -295,9 +284,7 @@ def _series_views(root: str, resolved: Mapping[str, str]) -> list[rrb.View]:
     views = []
     for group, group_units in groups.items():
         unit = next(iter(group_units)) if len(group_units) == 1 else ""
-        views.append(
-            rrb.TimeSeriesView(origin=f"{root}/{group}", name=_labelled(group, unit))
-        )
+        views.append(rrb.TimeSeriesView(origin=f"{root}/{group}", name=_labelled(group, unit)))
     return views
 
 
@@ -423,9 +410,7 @@ def run_part(
                     colors=colors,
                     fill_mode=rr.components.FillMode.Solid,
                     # Rerun cylinders lie along +z; turn them onto the body y axis.
-                    rotation_axis_angles=[
-                        rr.RotationAxisAngle(axis=[1, 0, 0], degrees=-90)
-                    ],
+                    rotation_axis_angles=[rr.RotationAxisAngle(axis=[1, 0, 0], degrees=-90)],
                 )
             rec.log(path, geometry, static=True, strict=True)
             rec.send_columns(
@@ -435,9 +420,7 @@ def run_part(
                 strict=True,
             )
         for line, points in lines.items():
-            color, radius = (
-                (_TRACK_COLOR, 0.005) if line == "centreline" else (_RAIL_COLOR, 0.02)
-            )
+            color, radius = (_TRACK_COLOR, 0.005) if line == "centreline" else (_RAIL_COLOR, 0.02)
             rec.log(
                 f"world/track/{line}",
                 rr.LineStrips3D([points], colors=[color], radii=[radius]),
@@ -517,9 +500,7 @@ def convergence_part(
     timeline = _check_entity_name("timeline", timeline or _SINGULAR.get(x_key, x_key))
     x = _as_float_array(f"history[{x_key!r}]", history[x_key])
     if x.ndim != 1 or x.size == 0:
-        raise ParameterError(
-            f"history[{x_key!r}] must have shape (n,) with n >= 1, got {x.shape}"
-        )
+        raise ParameterError(f"history[{x_key!r}] must have shape (n,) with n >= 1, got {x.shape}")
     if not np.all(np.isfinite(x)) or np.any(x != np.round(x)):
         raise ParameterError(f"history[{x_key!r}] must hold integers, got {x[:5]!r}...")
     if np.any(np.diff(x) < 0):
@@ -531,9 +512,7 @@ def convergence_part(
         if key == x_key:
             continue
         _check_entity_name("history key", key)
-        series[key] = _check_series(
-            f"history[{key!r}]", value, n, f"len(history[{x_key!r}])"
-        )
+        series[key] = _check_series(f"history[{key!r}]", value, n, f"len(history[{x_key!r}])")
     if not series:
         raise ParameterError(f"history must hold at least one series besides {x_key!r}")
     resolved = _resolve_units(units, list(series))
@@ -628,9 +607,7 @@ def write_recording(
     parts = list(parts)
     for p in parts:
         if not isinstance(p, RecordingPart):
-            raise ParameterError(
-                f"parts must hold RecordingPart objects, got {type(p).__name__}"
-            )
+            raise ParameterError(f"parts must hold RecordingPart objects, got {type(p).__name__}")
     roots = [r for p in parts for r in p.roots]
     if len(set(roots)) != len(roots) or _INFO_ENTITY in roots:
         raise ParameterError(
@@ -638,9 +615,7 @@ def write_recording(
             f"{_INFO_ENTITY!r}, got {roots}"
         )
     if not path.parent.is_dir():
-        raise DataFileNotFoundError(
-            f"directory of the recording path {str(path)!r} does not exist"
-        )
+        raise DataFileNotFoundError(f"directory of the recording path {str(path)!r} does not exist")
     info = _info_markdown(meta, parts)
     blueprint = build_blueprint(parts, info=bool(info))
     # A fresh name (not mkstemp) so rerun creates the file with the user's umask.

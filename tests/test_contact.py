@@ -43,9 +43,7 @@ C11_TABLE = [3.618, 3.658, 3.712, 3.788, 3.862, 3.958, 4.042, 4.138, 4.232, 4.33
 C33_TABLE = [8.964, 4.548, 3.112, 2.41, 1.988, 1.716, 1.52, 1.38, 1.27, 1.184,
              1.10, 1.023, 0.9424, 0.8638, 0.7852, 0.7074, 0.6284, 0.549, 0.4664]
 # fmt: on
-A_OVER_B_NODES = [0.1 * k for k in range(1, 11)] + [
-    1.0 / (0.1 * k) for k in range(9, 0, -1)
-]
+A_OVER_B_NODES = [0.1 * k for k in range(1, 11)] + [1.0 / (0.1 * k) for k in range(9, 0, -1)]
 
 
 @pytest.fixture
@@ -287,9 +285,7 @@ def test_polach_large_creep_saturates_to_mu_n(polach_circle):
     # smallest along y (C22 < C11). 10 % margin for the O(e^-2) term.
     eps_min = np.pi * p.G * p.a * p.b * min(p.C11, p.C22) * xi / (4 * Q * p.mu)
     assert eps_min > 100
-    np.testing.assert_allclose(
-        np.hypot(fx, fy), p.mu * Q, rtol=1.1 * 4 / (3 * np.pi) / eps_min**3
-    )
+    np.testing.assert_allclose(np.hypot(fx, fy), p.mu * Q, rtol=1.1 * 4 / (3 * np.pi) / eps_min**3)
     # force along the creepage (no spin)
     np.testing.assert_allclose(fx, p.mu * Q * np.cos(angles), atol=1e-6 * p.mu * Q)
     np.testing.assert_allclose(fy, p.mu * Q * np.sin(angles), atol=1e-6 * p.mu * Q)

@@ -57,9 +57,7 @@ def test_cli_check_model_bad_input():
     r = _railmj("check-model", "does/not/exist.xml")
     assert r.returncode == 2 and "does not exist" in r.stderr
     bad = ROOT / "tests" / "_bad_model.xml"
-    bad.write_text(
-        "<mujoco><worldbody><body><joint type='slide'/></body></worldbody></mujoco>"
-    )
+    bad.write_text("<mujoco><worldbody><body><joint type='slide'/></body></worldbody></mujoco>")
     try:
         r = _railmj("check-model", str(bad))
         assert r.returncode == 2 and "does not compile" in r.stderr

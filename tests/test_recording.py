@@ -161,9 +161,7 @@ def test_run_recording_round_trip(tmp_path, run):
     for key, values in run["scalars"].items():
         table = _temporal(out, f"/plots/{key}")
         np.testing.assert_allclose(_ns(table, "time"), t_ns, atol=1, err_msg=key)
-        np.testing.assert_array_equal(
-            _list_column(table, "Scalars:scalars"), values, err_msg=key
-        )
+        np.testing.assert_array_equal(_list_column(table, "Scalars:scalars"), values, err_msg=key)
 
     assert "carbody_lateral [m/s²]" in _static_text(
         out, "/plots/accel/carbody_lateral", "SeriesLines:names"
@@ -193,9 +191,7 @@ def test_convergence_recording_round_trip(tmp_path):
     out = write_convergence_recording(tmp_path / "c.rrd", history, units={"params": "N/m"})
     table = _temporal(out, "/convergence/objective/best")
     np.testing.assert_array_equal(_ns(table, "evaluation"), evaluations)
-    np.testing.assert_array_equal(
-        _list_column(table, "Scalars:scalars"), history["objective/best"]
-    )
+    np.testing.assert_array_equal(_list_column(table, "Scalars:scalars"), history["objective/best"])
     assert _views(out) == sorted(
         [
             ("TimeSeries", "convergence/objective"),

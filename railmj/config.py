@@ -1,0 +1,147 @@
+"""TOML configuration: loading, dotted ``--set`` overrides, key checking.
+
+Values are SI unless a key's name carries its unit (``*_mm``, ``*_kmh``). ``--set``
+takes ``dotted.key=value`` where value is parsed as a TOML value (``2e6``, ``"Ly4"``,
+``true``, ``[2, 1, 6, 1]``); a bare word that is not valid TOML is taken as a string.
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from railmj.errors import ConfigError, DataFileNotFoundError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["apply_overrides", "check_keys", "deep_merge", "load_toml", "parse_set", "to_toml"]
+
+
+def load_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file; missing file -> DataFileNotFoundError, bad TOML -> ConfigError."""
+    p = Path(path)
+    if not p.is_file():
+        raise DataFileNotFoundError(f"config file {str(p)!r} does not exist")
+    try:
+        with p.open("rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config file {str(p)!r} is not valid TOML: {exc}") from None
+
+
+def parse_set(item: str) -> tuple[list[str], Any]:
+    """Parse ``a.b.c=value`` into (["a", "b", "c"], value)."""
+    if "=" not in item:
+        raise ConfigError(f"--set needs dotted.key=value, got {item!r}")
+    key, raw = item.split("=", 1)
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set key must be dotted names like speed or track.seed, got {key!r}")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key.split("."), value
+
+
+def apply_overrides(config: dict, items: Iterable[str], allowed: Mapping | None = None) -> dict:
+    """Apply ``--set`` items; with ``allowed`` (a nested dict of known keys) unknown keys
+    raise ConfigError naming the key and listing the known ones at that level."""
+    out = copy.deepcopy(config)
+    for item in items:
+        path, value = parse_set(item)
+        node = out
+        ref = allowed
+        for depth, part in enumerate(path):
+            last = depth == len(path) - 1
+            if ref is not None and ref is not ANY:
+                if part not in ref:
+                    where = ".".join(path[:depth]) or "top level"
+                    raise ConfigError(
+                        f"unknown --set key {'.'.join(path)!r}: {part!r} is not a key of "
+                        f"{where}; known keys: {sorted(ref)}"
+                    )
+                ref = ref[part]
+            if last:
+                node[part] = value
+            else:
+                nxt = node.get(part)
+                if not isinstance(nxt, dict):
+                    nxt = {}
+                    node[part] = nxt
+                node = nxt
+    return out
+
+
+class _Any(dict):
+    """Marker: any key is allowed below this point (checked by the consumer)."""
+
+
+ANY = _Any()
+
+
+def check_keys(config: Mapping, allowed: Mapping, where: str = "") -> None:
+    """Raise ConfigError for any key of ``config`` not in ``allowed`` (recursively)."""
+    for k, v in config.items():
+        if k not in allowed:
+            raise ConfigError(
+                f"unknown config key {where + k!r}; known keys"
+                f"{' of ' + where.rstrip('.') if where else ''}: {sorted(allowed)}"
+            )
+        sub = allowed[k]
+        if isinstance(v, Mapping) and isinstance(sub, Mapping) and sub is not ANY:
+            check_keys(v, sub, f"{where}{k}.")
+
+
+def deep_merge(base: Mapping, update: Mapping) -> dict:
+    """Recursive dict merge (``update`` wins)."""
+    out = copy.deepcopy(dict(base))
+    for k, v in update.items():
+        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k] = deep_merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float):
+        r = repr(float(v)) if isinstance(v, float) else str(v)
+        return {"inf": "inf", "-inf": "-inf", "nan": "nan"}.get(r, r)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ConfigError(f"cannot write {v!r} ({type(v).__name__}) to TOML")
+
+
+def to_toml(config: Mapping, _prefix: str = "") -> str:
+    """Serialise a nested dict of TOML-compatible values (tables after plain keys)."""
+    lines = []
+    tables = []
+    arrays_of_tables = []
+    for k, v in config.items():
+        if isinstance(v, Mapping):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
+            arrays_of_tables.append((k, v))
+        else:
+            lines.append(f"{k} = {_toml_value(v)}")
+    out = "\n".join(lines)
+    for k, v in tables:
+        name = f"{_prefix}{k}"
+        body = to_toml(v, name + ".")
+        out += f"\n\n[{name}]\n{body}" if body.strip() else f"\n\n[{name}]"
+    for k, items in arrays_of_tables:
+        name = f"{_prefix}{k}"
+        for item in items:
+            out += f"\n\n[[{name}]]\n{to_toml(item, name + '.')}"
+    return out.strip() + "\n" if not _prefix else out.strip()

@@ -1,0 +1,26 @@
+"""Independent analytic reference models for checking the railmj simulator.
+
+Everything in this package is derived from the project reference documents
+(``vehicles.md``, ``networks.md``, ``wheel-rail.md``, ``track.md``) and from first
+principles.  It deliberately imports nothing from :mod:`railmj`, so that tests can
+compare the simulator against a genuinely independent implementation.
+
+Modules
+-------
+networks_ref
+    Admittances ``Y(s)`` (force / relative velocity) of every suspension layout, the
+    generic networks GN1/GN2 with their collapse table, and a state-space form of each
+    network.
+two_mass
+    The two-mass validation models A (inerter step response, optionally with a
+    compliant inerter coupling) and B (interchangeable network, general location
+    matrix), solved exactly with matrix exponentials.
+two_axle
+    The 6-DOF lateral-yaw two-axle vehicle of ``vehicles.md`` section C: state-space
+    matrices, eigenvalues, frequency responses, exact steady-state responses to
+    sinusoidal alignment, RMS from a PSD and the steady-curving solution.
+
+All quantities are SI.
+"""
+
+__all__ = ["networks_ref", "two_axle", "two_mass"]

@@ -1,0 +1,153 @@
+"""Tier C: the two-axle vehicle (vehicles.md §C) against the independent analytic model.
+
+tests/analytic/two_axle.py was written from shared/reference alone (it shares no code
+with railmj); it solves the same linear 6-DOF equations in the frequency domain and
+statically.
+"""
+
+import numpy as np
+import pytest
+from analytic import two_axle as ref
+
+from railmj.simulate import simulate
+from railmj.track import make_track
+
+V = 31.0
+LAYOUTS = {
+    "Ly1": {"Ky": 2.555e5, "c": 1.51e4},
+    "Ly4": {"Ky": 2.555e5, "k": 6.0e5, "c": 2.0e4, "bp": 400.0},
+    "Ly6": {"Ky": 2.555e5, "k": 5.0e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0},
+}
+SETTLE = 40.0
+DURATION = 70.0
+
+
+@pytest.mark.parametrize("name", sorted(LAYOUTS))
+def test_ride_rms_matches_frequency_domain_solution(name):
+    params = LAYOUTS[name]
+    track_cfg = {"kind": "random", "seed": 3, "length": 2600.0}
+    cfg = {
+        "track": track_cfg,
+        "simulation": {"speed": V, "duration": DURATION, "settle": SETTLE},
+        "vehicle": {"suspension": {"lateral": {"layout": name, **params}}},
+    }
+    r = simulate(cfg)
+    h = make_track(track_cfg).harmonics["lateral"]
+    mask = r.time >= SETTLE
+    s0 = 4.5  # the carbody starts at s = lwx (rear wheelset at s = 0)
+    a = ref.steady_state_accel(
+        r.time[mask],
+        V,
+        h.amplitude,
+        h.omega,
+        h.phase + h.omega * s0,
+        lateral_layout=name,
+        lateral_params=params,
+    )
+    rms_sim = np.sqrt(np.mean(r.accel[mask] ** 2))
+    rms_ref = np.sqrt(np.mean(a**2))
+    # The run starts from rest; the reference is the steady state. What is left of the
+    # start-up transient after SETTLE is bounded by exp(-sigma_min SETTLE) with sigma_min
+    # the least decay rate of the analytic model: require that bound < 0.5 % so the 2 %
+    # tolerance (the issue's) is not used up by it. RK4 at 1.7 ms and the flywheel
+    # coupling (1e-4-relative) contribute < 0.1 %.
+    sigma_min = -np.max(ref.eigenvalues(V, lateral_layout=name, lateral_params=params).real)
+    assert sigma_min > 0 and np.exp(-sigma_min * SETTLE) < 0.005, sigma_min
+    assert rms_sim == pytest.approx(rms_ref, rel=0.02), f"{name}: RMS lateral acceleration"
+
+
+@pytest.mark.parametrize("Kx", [1.0e6, 2.0e6])
+def test_steady_curving_matches_static_solution(Kx):
+    R, cant = 1000.0, np.pi / 30
+    cfg = {
+        "track": {"kind": "curve", "radius": R, "cant": cant, "speed": V, "times": [2, 1, 22, 1]},
+        "simulation": {"speed": V, "duration": 24.0, "settle": 1.0, "metrics_window": [22, 24]},
+        "vehicle": {"suspension": {"longitudinal": {"layout": "Lx1", "Kx": Kx, "csx": 4.0e3}}},
+    }
+    r = simulate(cfg)
+    sc = ref.steady_curving(V, R, cant, long_params={"Kx": Kx, "csx": 4.0e3})
+    i = r.time.searchsorted(23.0)
+    sim = {
+        "y1": r.y[i, 0],
+        "psi1": r.psi[i, 0],
+        "y2": r.y[i, 1],
+        "psi2": r.psi[i, 1],
+        "yc": r.yc[i],
+        "psic": r.psic[i],
+    }
+    # 20 s into the steady curve the transient has decayed by exp(-0.17*20) ~ 3e-2 of
+    # a response that is itself small (the ramps are quasi-static); measured ~1e-10.
+    for k, v in sim.items():
+        assert v == pytest.approx(sc[k], rel=0.01), f"{k} at Kx = {Kx}"
+    np.testing.assert_allclose(
+        r.tgamma[i], sc["Tgamma"], rtol=0.01, err_msg=f"T-gamma per wheel at Kx = {Kx}"
+    )
+    assert r.summary()["tgamma_mean"] == pytest.approx(sc["Tgamma_mean"], rel=0.01)
+
+
+def test_tgamma_rises_with_kx():
+    """Primary yaw stiffness makes wheelsets scrub: mean T-gamma grows with Kx."""
+    out = []
+    for Kx in (0.5e6, 1.0e6, 2.0e6, 4.0e6):
+        sc = ref.steady_curving(V, 1000.0, np.pi / 30, long_params={"Kx": Kx, "csx": 4.0e3})
+        out.append(sc["Tgamma_mean"])
+    assert np.all(np.diff(out) > 0)
+
+
+def test_single_wheelset_kinematic_frequency():
+    """A free wheelset on linear conicity oscillates at V / Lambda (Klingel)."""
+    Vs = 5.0
+    cfg = {
+        "track": {
+            "kind": "curve",
+            "radius": 1e9,
+            "cant": 0.0,
+            "transition_in": 1.0,
+            "steady": 1000.0,
+            "transition_out": 1.0,
+        },
+        "simulation": {
+            "speed": Vs,
+            "duration": 12.0,
+            "settle": 0.5,
+            "initial": {"y1": 0.003, "y2": 0.003},
+        },
+        # no suspension: the wheelsets are free
+        "vehicle": {
+            "suspension": {
+                "lateral": {"layout": "Ly1", "Ky": 0.0, "c": 0.0},
+                "longitudinal": {"layout": "Lx1", "Kx": 0.0, "csx": 0.0},
+            }
+        },
+    }
+    r = simulate(cfg)
+    y = r.y[:, 0]
+    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    t_up = r.time[up] - y[up] * (r.time[up + 1] - r.time[up]) / (y[up + 1] - y[up])
+    f_sim = 1.0 / np.mean(np.diff(t_up))
+    lam, r0, e = 0.2, 0.45, 0.7
+    f_kin = Vs / (2 * np.pi * np.sqrt(r0 * e / lam))
+    # inertia and gravitational stiffness shift the frequency from the kinematic value;
+    # the shift is what the independent eigenvalue model gives for a free wheelset
+    ev = ref.eigenvalues(
+        Vs, lateral_params={"Ky": 0.0, "c": 0.0}, long_params={"Kx": 0.0, "csx": 0.0}
+    )
+    osc = ev[(ev.imag > 0.5 * 2 * np.pi * f_kin) & (ev.imag < 2 * 2 * np.pi * f_kin)]
+    f_ref = osc.imag.max() / (2 * np.pi)
+    assert f_sim == pytest.approx(f_ref, rel=5e-3), "free wheelset vs eigenvalue model"
+    # and it is the kinematic frequency to within the (computed) inertial correction
+    assert abs(f_ref / f_kin - 1) < 0.03
+    assert f_sim == pytest.approx(f_kin, rel=0.03), "free wheelset vs V / Lambda"
+
+
+@pytest.mark.parametrize("speed", [5.0, 35.0])
+def test_stable_over_speed_range(speed):
+    """RK4 with dt from the creep time constants stays stable and finite at 5 and 35 m/s."""
+    cfg = {
+        "track": {"kind": "random", "seed": 2, "length": 600.0},
+        "simulation": {"speed": speed, "duration": 8.0, "settle": 2.0},
+    }
+    r = simulate(cfg)
+    assert np.all(np.isfinite(r.accel))
+    assert r.timestep <= 1.0 / (2 * 1.119e7 / (speed * 1250.0)) + 1e-12
+    assert r.rms_lateral_accel() < 1.0
