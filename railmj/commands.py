@@ -76,12 +76,22 @@ def _execute(cfg: dict, args) -> int:
 
         Path(args.out).mkdir(parents=True, exist_ok=True)
         written = {"summary": str(write_json(Path(args.out) / "summary.json", summary))}
+    rerun = args.rerun or cfg.get("output", {}).get("rerun")
+    args.rerun = rerun
     if args.rerun:
         if result is None:
             raise ConfigError("--rerun needs a time-domain run (--method time)")
         from railmj.runrecord import record_run
 
-        written["rerun"] = str(record_run(result, args.rerun))
+        out_cfg = cfg.get("output", {})
+        written["rerun"] = str(
+            record_run(
+                result,
+                args.rerun,
+                exaggeration=float(out_cfg.get("exaggeration", 50.0)),
+                decimate=out_cfg.get("decimate"),
+            )
+        )
     if args.json:
         print(json.dumps({**summary, "files": written}, indent=2))
     else:
@@ -152,3 +162,116 @@ def register(sub) -> None:
         help="time-domain simulation (default) or linear frequency-domain ride",
     )
     r.set_defaults(func=_cmd_run)
+    register_linear(sub)
+
+
+def _vehicle_from_args(args):
+    from railmj.simulate import resolve_config
+
+    cfg = resolve_config(_load_run_config(args))
+    return cfg, {**cfg["vehicle"], "_dir": cfg["_vehicle_dir"]}
+
+
+def _cmd_modes(args) -> int:
+    from railmj.linear import least_damped, linearise, vehicle_at
+
+    cfg, params = _vehicle_from_args(args)
+    V = float(args.speed if args.speed is not None else cfg["simulation"]["speed"])
+    lin = linearise(vehicle_at(params, V))
+    modes = [m for m in lin.modes() if m.eigenvalue.imag >= 0]
+    if not args.all:
+        modes = [m for m in modes if m.label != "suspension internal" and abs(m.eigenvalue) > 1e-6]
+    weak = least_damped(lin.modes())
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "speed": V,
+                    "least_damping_ratio": weak.damping_ratio,
+                    "least_damped_mode": weak.label,
+                    "stable": weak.damping_ratio > 0,
+                    "modes": [m.as_dict() for m in modes],
+                    "units": {"frequency_hz": "Hz", "eigenvalue": "1/s"},
+                },
+                indent=2,
+            )
+        )
+        return 0
+    print(
+        f"railmj modes at {V} m/s ({len(lin.state_names)} states; continuous-time, "
+        f"from the MuJoCo model by central differences)"
+    )
+    print(f"  {'freq [Hz]':>10} {'damping':>9} {'Re [1/s]':>11} {'Im [1/s]':>11}  mode")
+    for m in modes:
+        print(
+            f"  {m.frequency:10.4f} {m.damping_ratio:9.4f} {m.eigenvalue.real:11.4f} "
+            f"{m.eigenvalue.imag:11.4f}  {m.label}"
+        )
+    state = "stable" if weak.damping_ratio > 0 else "UNSTABLE"
+    print(
+        f"  least damping ratio {weak.damping_ratio:.4f} ({weak.label}, "
+        f"{weak.frequency:.3f} Hz): {state}"
+    )
+    return 0
+
+
+def _cmd_critical_speed(args) -> int:
+    from railmj.linear import critical_speed
+
+    _, params = _vehicle_from_args(args)
+    t0 = time.perf_counter()
+    cs = critical_speed(params, args.vmin, args.vmax, args.step, args.tol)
+    wall = time.perf_counter() - t0
+    out = {
+        "critical_speed": cs.speed,
+        "tolerance": cs.tolerance,
+        "mode": cs.mode.as_dict() if cs.mode else None,
+        "sweep": [{"speed": v, "least_damping_ratio": z} for v, z in cs.sweep],
+        "range": [args.vmin, args.vmax],
+        "wall_time": wall,
+        "units": {"critical_speed": "m/s", "tolerance": "m/s"},
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+    elif cs.speed is None:
+        print(
+            f"railmj critical-speed: stable from {args.vmin} to {args.vmax} m/s "
+            f"(least damping ratio {min(z for _, z in cs.sweep):.4f})"
+        )
+    else:
+        print(
+            f"railmj critical-speed: {cs.speed:.3f} ± {cs.tolerance:.3f} m/s "
+            f"({cs.speed * 3.6:.1f} km/h), mode {cs.mode.label} at "
+            f"{cs.mode.frequency:.3f} Hz ({wall:.1f} s)"
+        )
+    return 0
+
+
+def register_linear(sub) -> None:
+    for name, func, helptext in (
+        ("modes", _cmd_modes, "eigenvalues of the linearised vehicle: frequency, damping, mode"),
+        (
+            "critical-speed",
+            _cmd_critical_speed,
+            "lowest speed where the least damping ratio crosses zero",
+        ),
+    ):
+        p = sub.add_parser(name, help=helptext)
+        p.add_argument("config", nargs="?", help="run config (.toml); omitted: defaults")
+        p.add_argument(
+            "--set", action="append", metavar="KEY=VALUE", help="override a config value"
+        )
+        p.add_argument("--json", action="store_true", help="print JSON")
+        if name == "modes":
+            p.add_argument("--speed", type=float, help="speed [m/s] (default: the config's)")
+            p.add_argument(
+                "--all",
+                action="store_true",
+                help="also list the suspension's internal and neutral modes",
+            )
+        else:
+            p.add_argument("--vmin", type=float, default=1.0, help="sweep start [m/s] (1)")
+            p.add_argument("--vmax", type=float, default=80.0, help="sweep end [m/s] (80)")
+            p.add_argument("--step", type=float, default=2.0, help="sweep step [m/s] (2)")
+            p.add_argument("--tol", type=float, default=0.01, help="bisection tolerance [m/s]")
+        p.set_defaults(func=func)

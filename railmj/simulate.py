@@ -318,8 +318,15 @@ def prepare_run(config: Mapping) -> PreparedRun:
     return PreparedRun(cfg, vehicle, track, table, nsteps, s0)
 
 
-def _make_callback(veh: TwoAxleVehicle, tab: TrackTable, dt: float):
-    """The per-stage force callback (wheel–rail, curving loads, network controls)."""
+def _make_callback(veh: TwoAxleVehicle, tab: TrackTable, dt: float, fast: bool = True):
+    """The per-stage force callback (wheel–rail, curving loads, network controls).
+
+    For the linear creep law the callback works on plain Python floats (RK4 calls it
+    four times a step, and NumPy's per-call overhead on length-2 arrays dominated the
+    step cost); it performs the same floating-point operations in the same order as
+    :meth:`WheelRailModel.wheelset_forces`, so both paths give identical results
+    (``tests/test_fast_paths.py``). ``fast=False`` forces the NumPy path.
+    """
     controls = NetworkControls(veh.networks)
     wr = veh.wheelrail
     V, mw, Iw, mv = veh.speed, veh.mw, veh.Iw, veh.mv
@@ -334,22 +341,69 @@ def _make_callback(veh: TwoAxleVehicle, tab: TrackTable, dt: float):
     yt, curv, h, hd, v, vd = tab.yt, tab.curv, tab.h, tab.hd, tab.v, tab.vd
     has_controls = bool(controls)
 
+    if not (fast and wr.law == "linear"):
+
+        def callback(m, d):
+            if has_controls:
+                controls(m, d)
+            k = int(d.time * inv_half + 0.5)
+            if k > nmax:
+                k = nmax
+            qpos, qvel = d.qpos, d.qvel
+            y = qpos[yq] - v[k]
+            ydot = qvel[yd] - vd[k]
+            psi = qpos[pq] - h[k]
+            psidot = qvel[pd] - hd[k]
+            lat, yaw = wr.wheelset_forces(y, psi, ydot, psidot, yt[k], curv[k])
+            f = d.qfrc_applied
+            f[yd] = lat + curv_load_w[k]
+            f[pd] = yaw + curv_moment_w[k]
+            f[ycd] = curv_load_c[k]
+
+        return callback
+
+    # rows of plain floats per stage time: (v, vd, h, hd, yt, curv, load, moment) x 2
+    cols = [v, vd, h, hd, yt, curv, curv_load_w, curv_moment_w]
+    rows = np.column_stack([c[:, i] for i in range(2) for c in cols] + [curv_load_c]).tolist()
+    e, r0, lam = wr.half_gauge, wr.rolling_radius, wr.conicity
+    f11, f22, f23, eps = wr.f11, wr.f22, wr.f23, wr.epsilon
+    kg = wr.grav_stiffness
+    re = r0 * e
+    iy1, iy2, ip1, ip2 = (int(x) for x in (yq[0], yq[1], pq[0], pq[1]))
+    dy1, dy2, dp1, dp2 = (int(x) for x in (yd[0], yd[1], pd[0], pd[1]))
+    ycd = int(ycd)
+
+    def wheelset(y, ydot, psi, psidot, row, o):
+        y = y - row[o]
+        ydot = ydot - row[o + 1]
+        psi = psi - row[o + 2]
+        psidot = psidot - row[o + 3]
+        yr = y - row[o + 4]
+        a = e * psidot / V + lam * yr / r0 + e * row[o + 5]
+        xi_y = ydot / V - psi
+        phi = eps * yr / re
+        fy = f22 * xi_y - f23 * phi
+        lateral = -(fy + fy) - kg * yr
+        yaw = e * (f11 * -a - f11 * a)
+        return lateral + row[o + 6], yaw + row[o + 7]
+
     def callback(m, d):
         if has_controls:
             controls(m, d)
         k = int(d.time * inv_half + 0.5)
         if k > nmax:
             k = nmax
-        qpos, qvel = d.qpos, d.qvel
-        y = qpos[yq] - v[k]
-        ydot = qvel[yd] - vd[k]
-        psi = qpos[pq] - h[k]
-        psidot = qvel[pd] - hd[k]
-        lat, yaw = wr.wheelset_forces(y, psi, ydot, psidot, yt[k], curv[k])
+        row = rows[k]
+        q = d.qpos
+        u = d.qvel
+        lat1, yaw1 = wheelset(float(q[iy1]), float(u[dy1]), float(q[ip1]), float(u[dp1]), row, 0)
+        lat2, yaw2 = wheelset(float(q[iy2]), float(u[dy2]), float(q[ip2]), float(u[dp2]), row, 8)
         f = d.qfrc_applied
-        f[yd] = lat + curv_load_w[k]
-        f[pd] = yaw + curv_moment_w[k]
-        f[ycd] = curv_load_c[k]
+        f[dy1] = lat1
+        f[dy2] = lat2
+        f[dp1] = yaw1
+        f[dp2] = yaw2
+        f[ycd] = row[16]
 
     return callback
 
@@ -359,8 +413,8 @@ def _dof_name(m: mujoco.MjModel, dof: int) -> str:
     return mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or f"dof {dof}"
 
 
-def run_prepared(pr: PreparedRun) -> RunResult:
-    """Step a prepared run and post-process it."""
+def run_prepared(pr: PreparedRun, fast: bool = True) -> RunResult:
+    """Step a prepared run and post-process it (``fast=False``: NumPy force path)."""
     veh, tab, cfg = pr.vehicle, pr.table, pr.cfg
     m = veh.model
     d = mujoco.MjData(m)
@@ -383,7 +437,7 @@ def run_prepared(pr: PreparedRun) -> RunResult:
     limit = float(cfg["simulation"]["divergence_limit"])
     watch_q = np.array([veh.qadr[k] for k in ("y1", "y2", "yc")])
     badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
-    callback = _make_callback(veh, tab, dt)
+    callback = _make_callback(veh, tab, dt, fast=fast)
     t0 = time.perf_counter()
     with control_callback(callback):
         for i in range(n):
@@ -450,6 +504,6 @@ def run_prepared(pr: PreparedRun) -> RunResult:
     )
 
 
-def simulate(config: Mapping) -> RunResult:
+def simulate(config: Mapping, fast: bool = True) -> RunResult:
     """Run the vehicle over the track of ``config`` (see the module docstring)."""
-    return run_prepared(prepare_run(config))
+    return run_prepared(prepare_run(config), fast=fast)

@@ -54,6 +54,13 @@ def test_ride_rms_matches_frequency_domain_solution(name):
     sigma_min = -np.max(ref.eigenvalues(V, lateral_layout=name, lateral_params=params).real)
     assert sigma_min > 0 and np.exp(-sigma_min * SETTLE) < 0.005, sigma_min
     assert rms_sim == pytest.approx(rms_ref, rel=0.02), f"{name}: RMS lateral acceleration"
+    # issue 4: the linearised model in the frequency domain, on the same realisation and
+    # window, equals the time-domain run within 2 % (measured < 1e-4)
+    from railmj.linear import frequency_run
+
+    freq = frequency_run(cfg)
+    assert freq["rms_lateral_accel_cog"] == pytest.approx(rms_sim, rel=0.02)
+    assert freq["tgamma_mean"] == pytest.approx(r.summary()["tgamma_mean"], rel=0.02)
 
 
 @pytest.mark.parametrize("Kx", [1.0e6, 2.0e6])

@@ -396,12 +396,39 @@ def make_track(config: Mapping[str, Any]) -> Track:
             f"unknown track kind {kind!r}; known kinds: {', '.join(sorted(_REGISTRY))}"
         )
     rest = {k: v for k, v in config.items() if k != "kind"}
+    key = _cache_key(kind, rest)
+    if key is not None and key in _CACHE:
+        return _CACHE[key]
     track = _REGISTRY[kind](rest)
     if not isinstance(track, Track):
         raise TrackError(
             f"factory of track kind {kind!r} returned {type(track).__name__}, not a Track"
         )
+    if key is not None:
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = track
     return track
+
+
+# Generated tracks are deterministic functions of their config (seeded) and immutable
+# (read-only grids), and generating a long one costs tens of ms: an optimiser that
+# evaluates many candidates on the same track reuses it. Kinds that read files are not
+# cached (the file may change between calls).
+_CACHED_KINDS = {"random", "erri-low", "erri-high", *(f"fra-{i}" for i in range(1, 7))}
+_CACHE: dict[str, Track] = {}
+_CACHE_SIZE = 8
+
+
+def _cache_key(kind: str, rest: Mapping[str, Any]) -> str | None:
+    if kind not in _CACHED_KINDS:
+        return None
+    import json
+
+    try:
+        return kind + json.dumps(rest, sort_keys=True, default=repr)
+    except (TypeError, ValueError):
+        return None
 
 
 def keyword_factory(builder: Callable[..., Track], kind: str, **fixed: Any) -> TrackFactory:

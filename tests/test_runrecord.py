@@ -1,0 +1,384 @@
+"""Run recordings of the two-axle vehicle: simulate briefly, record, read back."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pyarrow as pa
+import pytest
+from rerun.chunk import RrdReader
+from scipy.integrate import quad
+
+from railmj.errors import ParameterError
+from railmj.runrecord import MAX_FRAMES, record_run
+from railmj.simulate import simulate
+from railmj.track import make_track
+from railmj.vehicle.two_axle import WHEEL_NAMES
+
+# The seed's curve test, shortened: at 20 m/s, 10 m straight, 10 m transition,
+# 20 m at R = 300 m, 10 m transition out, then straight.
+SPEED = 20.0
+RADIUS = 300.0
+TIMES = (0.5, 0.5, 1.0, 0.5)
+CURVE_RUN = {
+    "track": {
+        "kind": "curve",
+        "radius": RADIUS,
+        "cant": 0.05,
+        "speed": SPEED,
+        "times": list(TIMES),
+    },
+    "simulation": {"speed": SPEED, "duration": 3.0, "settle": 0.5},
+}
+LY6_RUN = {
+    "vehicle": {
+        "suspension": {
+            "lateral": {
+                "layout": "Ly6",
+                "Ky": 2.555e5,
+                "k": 5e5,
+                "c": 2.5e4,
+                "b": 3000.0,
+                "bp": 300.0,
+            }
+        }
+    },
+    "track": {"kind": "random", "length": 200.0, "seed": 3},
+    "simulation": {"speed": 31.0, "duration": 2.0, "settle": 0.5},
+}
+EXAGGERATION = 50.0
+
+
+@pytest.fixture(scope="module")
+def curve_result():
+    return simulate(CURVE_RUN)
+
+
+@pytest.fixture(scope="module")
+def ly6_result():
+    return simulate(LY6_RUN)
+
+
+def _chunks(path, entity: str, static: bool) -> list[pa.RecordBatch]:
+    return [
+        c.to_record_batch()
+        for c in RrdReader(path).stream()
+        if c.entity_path == entity and c.is_static == static
+    ]
+
+
+def _temporal(path, entity: str) -> pa.Table:
+    batches = _chunks(path, entity, static=False)
+    assert batches, f"no temporal data on {entity}"
+    return pa.Table.from_batches(batches)
+
+
+def _static_text(path, entity: str, column: str) -> str:
+    for batch in _chunks(path, entity, static=True):
+        if column in batch.schema.names:
+            return str(batch.column(column).to_pylist())
+    raise AssertionError(f"no static {column} on {entity}")
+
+
+def _strip(path, entity: str) -> np.ndarray:
+    """Points (m, 3) of the one static line strip on ``entity``."""
+    for batch in _chunks(path, entity, static=True):
+        if "LineStrips3D:strips" in batch.schema.names:
+            (strip,) = batch.column("LineStrips3D:strips").to_pylist()[0]
+            return np.array(strip, dtype=float)
+    raise AssertionError(f"no line strip on {entity}")
+
+
+def _list_column(table: pa.Table, column: str) -> np.ndarray:
+    return np.array([row[0] for row in table.column(column).to_pylist()], dtype=float)
+
+
+def _times(table: pa.Table) -> np.ndarray:
+    return table.column("time").cast(pa.int64()).to_numpy() * 1e-9
+
+
+def _yaw(quat_xyzw: np.ndarray) -> np.ndarray:
+    """Yaw [rad] of rotations about z (rerun order x, y, z, w)."""
+    return 2.0 * np.arctan2(quat_xyzw[:, 2], quat_xyzw[:, 3])
+
+
+# --- the curve: an independent reference for the centre line --------------------------
+
+_STRAIGHT_IN = SPEED * TIMES[0]
+_KNOTS = np.cumsum([SPEED * t for t in TIMES])  # ends of straight, ramp, steady, ramp
+
+
+def _heading(s: float) -> float:
+    """Exact design heading [rad] at s, ``int kappa ds`` of the linear-ramp curve."""
+    a, b, c, d = _KNOTS
+    k = 1.0 / RADIUS
+    t_in, t_out = b - a, d - c
+    if s <= a:
+        return 0.0
+    if s <= b:
+        return k * (s - a) ** 2 / (2.0 * t_in)
+    if s <= c:
+        return k * (0.5 * t_in + (s - b))
+    if s <= d:
+        u = s - c
+        return k * (0.5 * t_in + (c - b) + u - u * u / (2.0 * t_out))
+    return k * (0.5 * t_in + (c - b) + 0.5 * t_out)
+
+
+def _centreline_point(s0: float, s: float) -> np.ndarray:
+    """Centre-line point at s relative to s0, heading 0 at s0, by adaptive quadrature."""
+    th0 = _heading(s0)
+    pts = [p for p in _KNOTS if s0 < p < s]
+    opts = {"points": pts or None, "epsabs": 1e-11, "epsrel": 1e-12, "limit": 200}
+    x, _ = quad(lambda u: math.cos(_heading(u) - th0), s0, s, **opts)
+    y, _ = quad(lambda u: math.sin(_heading(u) - th0), s0, s, **opts)
+    return np.array([x, y])
+
+
+# Tolerances. record_run integrates the heading by the trapezoidal rule on a grid of
+# h <= 0.05 m. kappa is piecewise linear, so the rule is exact except on the intervals
+# holding one of the 4 knots, each off by at most |d kappa/ds jump| h²/8 =
+# (1/300 / 10 m) (0.05 m)² / 8 = 1.0e-7 rad; linear interpolation between grid nodes
+# adds at most |kappa'| h²/8 = 1.0e-7 rad; a float32 quaternion adds about 2^-23 rad.
+# Bound: 6.4e-7 rad; tolerance 2e-6 rad.
+HEADING_TOL = 2e-6
+# Positions: that heading error over <= 70 m gives 4.5e-5 m; the trapezoidal rule on
+# cos/sin adds L h² (kappa² + |kappa'|)/12 < 6e-6 m, a chord between nodes kappa h²/8
+# = 1e-6 m, float32 at <= 70 m from the origin 4e-6 m. Bound: 5.7e-5 m; tolerance 2e-4 m.
+POSITION_TOL = 2e-4
+
+
+def test_curve_recording_round_trip(tmp_path, curve_result):
+    r = curve_result
+    out = record_run(r, tmp_path / "curve.rrd", meta={"case": "curve R300"})
+    assert out == tmp_path / "curve.rrd"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["curve.rrd"]  # no temporaries
+
+    entities = set(RrdReader(out).store().schema().entity_paths())
+    plots = {
+        "accel/carbody_lateral",
+        *(f"{g}/{w}" for g in ("creep_fy", "creep_fx", "tgamma") for w in WHEEL_NAMES),
+        "displacement/y1",
+        "displacement/y2",
+        "displacement/yc",
+        "yaw/psi1",
+        "yaw/psi2",
+        "yaw/psic",
+    }
+    expected = {
+        "/world/carbody",
+        "/world/wheelset_1",
+        "/world/wheelset_2",
+        "/world/track/centreline",
+        "/world/track/rail_left",
+        "/world/track/rail_right",
+        "/info",
+        *(f"/plots/{p}" for p in plots),
+    }
+    assert expected <= entities, expected - entities
+    assert not any(e.startswith("/world/flywheel") for e in entities)  # Ly1: no inerter
+
+    # n < MAX_FRAMES: every sample is a frame
+    car = _temporal(out, "/world/carbody")
+    n = r.time.size
+    assert n < MAX_FRAMES and car.num_rows == n
+    np.testing.assert_allclose(_times(car), r.time, atol=1e-9, err_msg="time [s]")
+
+    # heading: the carbody starts on the straight and ends past the curve, so its world
+    # yaw has turned by the curve's whole int kappa ds (plus its own exaggerated yaw)
+    s = r.track_s
+    assert s[0] < _STRAIGHT_IN and s[-1] > _KNOTS[-1]
+    turned = (
+        0.5 * (_KNOTS[1] - _KNOTS[0]) + (_KNOTS[2] - _KNOTS[1]) + 0.5 * (_KNOTS[3] - _KNOTS[2])
+    ) / RADIUS
+    assert turned == pytest.approx(0.1)
+    yaw = _yaw(_list_column(car, "Transform3D:quaternion"))
+    np.testing.assert_allclose(
+        yaw[-1] - yaw[0],
+        turned + EXAGGERATION * (r.psic[-1] - r.psic[0]),
+        atol=HEADING_TOL,
+        err_msg="carbody heading change over the curve [rad]",
+    )
+    stations = np.linspace(0, n - 1, 25).astype(int)
+    ref_heading = np.array([_heading(s[i]) - _heading(s[0]) for i in stations])
+    np.testing.assert_allclose(
+        yaw[stations],
+        ref_heading + EXAGGERATION * r.psic[stations],
+        atol=HEADING_TOL,
+        err_msg="carbody world yaw [rad]",
+    )
+
+    # position: centre-line point plus the exaggerated lateral offset along the normal,
+    # relative to the carbody's first position; z is the CoG height
+    pos = _list_column(car, "Transform3D:translation")
+    normal = np.column_stack([-np.sin(ref_heading), np.cos(ref_heading)])
+    ref = np.array([_centreline_point(s[0], s[i]) for i in stations])
+    ref += EXAGGERATION * r.yc[stations, None] * normal
+    ref -= EXAGGERATION * r.yc[0] * np.array([0.0, 1.0])
+    np.testing.assert_allclose(
+        pos[stations, :2], ref, atol=POSITION_TOL, err_msg="carbody world position [m]"
+    )
+    np.testing.assert_allclose(pos[:, 2], 1.6, atol=1e-6, err_msg="carbody height [m]")
+
+    # the front wheelset runs lwx ahead on the centre line, at axle height r0
+    lwx = r.config["vehicle"]["geometry"]["semi_wheelbase"]
+    r0 = r.config["vehicle"]["geometry"]["rolling_radius"]
+    ws = _list_column(_temporal(out, "/world/wheelset_1"), "Transform3D:translation")
+    ws_heading = np.array([_heading(s[i] + lwx) - _heading(s[0]) for i in stations])
+    ws_ref = np.array([_centreline_point(s[0], s[i] + lwx) for i in stations])
+    ws_ref += (
+        EXAGGERATION
+        * r.y[stations, :1]
+        * np.column_stack([-np.sin(ws_heading), np.cos(ws_heading)])
+    )
+    ws_ref -= EXAGGERATION * r.yc[0] * np.array([0.0, 1.0])
+    np.testing.assert_allclose(
+        ws[stations, :2], ws_ref, atol=POSITION_TOL, err_msg="wheelset 1 position [m]"
+    )
+    np.testing.assert_allclose(ws[:, 2], r0, atol=1e-6, err_msg="axle height [m]")
+
+    # the rails lie a half gauge either side of the centre line (no irregularity here)
+    lwy = r.config["vehicle"]["geometry"]["half_gauge"]
+    centre = _strip(out, "/world/track/centreline")
+    left, right = _strip(out, "/world/track/rail_left"), _strip(out, "/world/track/rail_right")
+    assert centre.shape == left.shape == right.shape and len(centre) > 100
+    np.testing.assert_allclose(left - centre, centre - right, atol=1e-5, err_msg="rails [m]")
+    np.testing.assert_allclose(
+        np.linalg.norm(left - right, axis=1), 2 * lwy, atol=1e-5, err_msg="gauge [m]"
+    )
+    # the track covers the run: from behind the rear wheelset to beyond the front one
+    assert centre[0, 0] < ws[0, 0] - 2 * lwx and centre[-1, 0] > ws[-1, 0]
+
+    # plots: true-scale values, units in the legend and in info
+    yc_plot = _temporal(out, "/plots/displacement/yc")
+    np.testing.assert_allclose(
+        _list_column(yc_plot, "Scalars:scalars"), 1e3 * r.yc, err_msg="yc [mm]"
+    )
+    fy = _temporal(out, "/plots/creep_fy/rear_right")
+    np.testing.assert_allclose(
+        _list_column(fy, "Scalars:scalars"), r.creep_fy[:, 3], err_msg="Fy rear right [N]"
+    )
+    for entity, label in [
+        ("accel/carbody_lateral", "carbody_lateral [m/s²]"),
+        ("creep_fy/front_left", "front_left [N]"),
+        ("creep_fx/rear_right", "rear_right [N]"),
+        ("tgamma/front_right", "front_right [N]"),
+        ("displacement/y2", "y2 [mm]"),
+        ("yaw/psic", "psic [mrad]"),
+    ]:
+        assert label in _static_text(out, f"/plots/{entity}", "SeriesLines:names"), entity
+    info = _static_text(out, "/info", "TextDocument:text")
+    assert "50x on lateral displacements" in info
+    assert "rms_lateral_accel_cog" in info and "curve R300" in info
+    assert "`plots/displacement/y1` | mm" in info and "`plots/yaw/psic` | mrad" in info
+
+
+def test_decimation(tmp_path, curve_result):
+    r = curve_result
+    out = record_run(r, tmp_path / "d3.rrd", decimate=3)
+    car = _temporal(out, "/world/carbody")
+    np.testing.assert_allclose(_times(car), r.time[::3], atol=1e-9)
+    assert car.num_rows == math.ceil(r.time.size / 3)
+
+    # default: the smallest k that keeps the frame count <= MAX_FRAMES (here k = 3)
+    n = 2 * MAX_FRAMES + 1
+    t = np.linspace(r.time[0], r.time[-1], n)
+
+    def resample(a):
+        a = np.asarray(a)
+        if a.ndim == 1:
+            return np.interp(t, r.time, a)
+        return np.column_stack([np.interp(t, r.time, col) for col in a.T])
+
+    arrays = (
+        "y",
+        "psi",
+        "yc",
+        "psic",
+        "accel",
+        "creep_fx",
+        "creep_fy",
+        "tgamma",
+        "track_s",
+        "creepage_x",
+        "creepage_y",
+    )
+    long = dataclasses.replace(r, time=t, **{a: resample(getattr(r, a)) for a in arrays})
+    out = record_run(long, tmp_path / "long.rrd")
+    rows = _temporal(out, "/plots/accel/carbody_lateral").num_rows
+    assert rows == math.ceil(n / 3) <= MAX_FRAMES
+
+
+def test_ly6_recording_has_spinning_flywheels_carried_by_the_carbody(tmp_path, ly6_result):
+    r = ly6_result
+    assert sorted(r.flywheels) == sorted(
+        f"ly{w}{side}/flywheel{k}" for w in "12" for side in "lr" for k in "01"
+    )
+    out = record_run(r, tmp_path / "ly6.rrd")
+    entities = set(RrdReader(out).store().schema().entity_paths())
+    for name in r.flywheels:
+        assert {f"/world/flywheel/{name}", f"/world/flywheel/{name}_spoke"} <= entities
+
+    car = _temporal(out, "/world/carbody")
+    car_pos = _list_column(car, "Transform3D:translation")
+    car_yaw = _yaw(_list_column(car, "Transform3D:quaternion"))
+    np.testing.assert_allclose(car_pos[0, :2], 0.0, atol=1e-9, err_msg="origin [m]")
+
+    # a random track is straight: the centre line runs along x and carries the
+    # exaggerated alignment irregularity (rerun keeps float32: 4e-6 m at 60 m)
+    centre = _strip(out, "/world/track/centreline")
+    s = centre[:, 0] + r.track_s[0] - car_pos[0, 0]
+    assert abs(r.yc[0]) < 1e-12  # starts at rest, so the origin lies on the centre line
+    yt = make_track(r.config["track"]).sample(s).lateral
+    assert np.abs(yt).max() > 1e-4  # the check below is not about zeros
+    np.testing.assert_allclose(
+        centre[:, 1], EXAGGERATION * yt, atol=2e-5, err_msg="centre line y [m]"
+    )
+    lwx = r.config["vehicle"]["geometry"]["semi_wheelbase"]
+    lx = r.config["vehicle"]["geometry"]["long_semi_spacing"]
+    for name, expect_x, expect_y in [
+        ("ly1l/flywheel0", lwx, lx),
+        ("ly2r/flywheel0", -lwx, -lx),
+    ]:
+        fly = _temporal(out, f"/world/flywheel/{name}")
+        assert fly.num_rows == r.time.size
+        rel = _list_column(fly, "Transform3D:translation")[:, :2] - car_pos[:, :2]
+        c, s = np.cos(car_yaw), np.sin(car_yaw)
+        in_car = np.column_stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]])
+        # float32 positions ~ 60 m from the origin: 4e-6 m each
+        np.testing.assert_allclose(in_car[:, 0], expect_x, atol=2e-5, err_msg=f"{name} x")
+        np.testing.assert_allclose(in_car[:, 1], expect_y, atol=2e-5, err_msg=f"{name} y")
+        # the spin about the axle (body y) is the exaggerated hinge angle
+        q = _list_column(fly, "Transform3D:quaternion")  # x, y, z, w
+        yaw_only = np.column_stack(
+            [
+                np.zeros_like(car_yaw),
+                np.zeros_like(car_yaw),
+                np.sin(car_yaw / 2),
+                np.cos(car_yaw / 2),
+            ]
+        )
+        # q = q_z(yaw) q_y(spin)  =>  q_z(yaw)^-1 q = (0, sin(spin/2), 0, cos(spin/2))
+        qz, qw = yaw_only[:, 2], yaw_only[:, 3]
+        spin_y = qw * q[:, 1] - qz * q[:, 0]
+        spin_w = qw * q[:, 3] + qz * q[:, 2]
+        spin = 2.0 * np.arctan2(spin_y, spin_w)
+        np.testing.assert_allclose(
+            spin, EXAGGERATION * r.flywheels[name], atol=1e-5, err_msg=f"{name} spin [rad]"
+        )
+
+
+def test_bad_inputs_are_rejected_and_nothing_is_written(tmp_path, curve_result):
+    with pytest.raises(ParameterError, match=r"exaggeration must be > 0 \[-\], got 0"):
+        record_run(curve_result, tmp_path / "x.rrd", exaggeration=0)
+    with pytest.raises(ParameterError, match="decimate must be an integer >= 1"):
+        record_run(curve_result, tmp_path / "x.rrd", decimate=0)
+    bad = dataclasses.replace(curve_result, yc=curve_result.yc[:-1])
+    with pytest.raises(ParameterError, match=r"result.yc must have shape \(n,\) with n"):
+        record_run(bad, tmp_path / "x.rrd")
+    bad = dataclasses.replace(curve_result, flywheels={"carbody/flywheel0": curve_result.yc})
+    with pytest.raises(ParameterError, match="flywheel body name must be"):
+        record_run(bad, tmp_path / "x.rrd")
+    assert list(tmp_path.iterdir()) == []
