@@ -146,6 +146,19 @@ class LinearModel:
         acc = out @ Z.T
         return {"q": out[:, :n], "v": out[:, n : 2 * n], "a": acc[:, n : 2 * n]}
 
+    def frequency_response(self, freq_hz, input: str, output: int, kind: str = "q") -> np.ndarray:
+        """Complex response of DOF ``output`` (``kind`` q, v or a) to unit harmonic force
+        ``input`` at frequencies ``freq_hz`` [Hz]: m/N, (m/s)/N or (m/s²)/N."""
+        A, bs = self.first_order()
+        if input not in bs:
+            raise ParameterError(f"unknown input {input!r}; inputs are {sorted(bs)}")
+        n = self.M.shape[0]
+        w = 2 * np.pi * np.atleast_1d(np.asarray(freq_hz, dtype=float))
+        eye = np.eye(A.shape[0])
+        x = np.array([np.linalg.solve(1j * wi * eye - A, bs[input]) for wi in w])
+        q = x[:, output]
+        return {"q": q, "v": 1j * w * q, "a": -(w**2) * q}[kind] if n else q
+
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues [1/s] of the first-order system."""
         return np.linalg.eigvals(self.first_order()[0])

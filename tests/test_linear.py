@@ -186,3 +186,21 @@ def test_cli_modes_and_frequency_run():
         timeout=300,
     )
     assert r.returncode == 1 and "unstable" in r.stderr
+
+
+def test_measured_track_goes_through_its_fft(tmp_path):
+    """A realisation written to CSV and read back as `measured` (grid FFT path) gives the
+    same frequency-domain ride as the generated track (harmonics path)."""
+    from railmj.track import make_track, write_measured_csv
+
+    gen_cfg = {"kind": "random", "seed": 9, "length": 2000.0, "grid_step": 0.05}
+    track = make_track(gen_cfg)
+    s = np.arange(0.0, 2000.0, 0.05)
+    path = tmp_path / "track.csv"
+    write_measured_csv(path, s, track.sample(s))
+    sim = {"speed": 31.0, "duration": 50.0, "settle": 10.0}
+    a = frequency_run({"track": gen_cfg, "simulation": sim}, psd=False)
+    b = frequency_run({"track": {"kind": "measured", "path": str(path)}, "simulation": sim})
+    # the CSV is the realisation sampled every 5 cm (cubic-spline read back): the spectra
+    # agree far inside the band, so the RMS agrees to well under 1 %
+    assert b["rms_lateral_accel_cog"] == pytest.approx(a["rms_lateral_accel_cog"], rel=0.01)

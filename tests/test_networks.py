@@ -276,3 +276,17 @@ def test_rigid_network_rejected():
     net = Network(parallel(spring("k"), damper("c")), {"k": np.inf, "c": 1.0})
     with pytest.raises(NetworkError, match="rigid"):
         net.port_model()
+
+
+def test_terminal_naming_a_missing_joint():
+    import mujoco
+
+    from railmj.errors import ModelError
+    from railmj.paths import mjcf_path
+    from railmj.realise import add_network
+
+    spec = mujoco.MjSpec.from_file(str(mjcf_path("two_mass_b", "model.xml")))
+    with pytest.raises(ModelError, match=r"terminal names joint 'x9', which is not in the model"):
+        add_network(spec, layout("L1"), ({"x1": 1.0}, {"x9": 1.0}), "bad")
+    with pytest.raises(ModelError, match="cancel"):
+        add_network(spec, layout("L1"), ({"x1": 1.0}, {"x1": 1.0}), "bad")

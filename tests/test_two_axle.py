@@ -158,3 +158,75 @@ def test_stable_over_speed_range(speed):
     assert np.all(np.isfinite(r.accel))
     assert r.timestep <= 1.0 / (2 * 1.119e7 / (speed * 1250.0)) + 1e-12
     assert r.rms_lateral_accel() < 1.0
+
+
+@pytest.mark.parametrize("speed", [5.0, 35.0])
+def test_ride_accuracy_at_the_ends_of_the_speed_range(speed):
+    """dt follows the creep time constants (0.28 ms at 5 m/s): still accurate."""
+    params = LAYOUTS["Ly1"]
+    track_cfg = {"kind": "random", "seed": 7, "length": 70.0 * speed + 20.0}
+    settle = 30.0
+    cfg = {"track": track_cfg, "simulation": {"speed": speed, "duration": 60.0, "settle": settle}}
+    r = simulate(cfg)
+    h = make_track(track_cfg).harmonics["lateral"]
+    mask = r.time >= settle
+    a = ref.steady_state_accel(
+        r.time[mask], speed, h.amplitude, h.omega, h.phase + h.omega * 4.5, lateral_params=params
+    )
+    sigma_min = -np.max(ref.eigenvalues(speed, lateral_params=params).real)
+    assert np.exp(-sigma_min * settle) < 0.005
+    assert np.sqrt(np.mean(r.accel[mask] ** 2)) == pytest.approx(np.sqrt(np.mean(a**2)), rel=0.02)
+
+
+def test_callbacks_are_removed_after_runs_and_errors():
+    import mujoco
+
+    from railmj.errors import SimulationError
+
+    assert mujoco.get_mjcb_control() is None
+    simulate(
+        {
+            "track": {"kind": "random", "length": 200.0},
+            "simulation": {"duration": 1.0, "settle": 0.1},
+        }
+    )
+    assert mujoco.get_mjcb_control() is None
+    with pytest.raises(SimulationError, match="diverged"):
+        simulate(
+            {
+                "track": {"kind": "random", "length": 300.0},
+                "simulation": {"duration": 3.0, "settle": 0.1, "timestep": 0.02},
+            }
+        )
+    assert mujoco.get_mjcb_control() is None
+
+
+def test_johnson_vermeulen_is_linear_at_small_creep_and_saturates():
+    base = {
+        "track": {"kind": "random", "seed": 1, "length": 900.0},
+        "simulation": {"speed": 31.0, "duration": 20.0, "settle": 5.0},
+    }
+    lin = simulate(base)
+    jv = simulate({**base, "vehicle": {"contact": {"law": "johnson-vermeulen", "mu": 0.6}}})
+    # ride creep forces, spin included (f23 phi ~ 2 kN at y ~ 3 mm), against mu N ~ 48 kN:
+    # u <~ 0.05, so JV = linear x (1 - u/3) differs by < 1.7 % in force, less in RMS
+    assert jv.rms_lateral_accel() == pytest.approx(lin.rms_lateral_accel(), rel=0.01)
+    assert jv.rms_lateral_accel() != lin.rms_lateral_accel()
+    # a tight curve with little friction: the resultant creep force per wheel <= mu N
+    mu, N = 0.15, 7.971e4
+    tight = {
+        "track": {
+            "kind": "curve",
+            "radius": 150.0,
+            "cant": 0.0,
+            "speed": 15.0,
+            "times": [1, 1, 6, 1],
+        },
+        "simulation": {"speed": 15.0, "duration": 8.0, "settle": 1.0},
+        "vehicle": {"contact": {"law": "johnson-vermeulen", "mu": mu}},
+    }
+    r = simulate(tight)
+    F = np.hypot(r.creep_fx, r.creep_fy)
+    assert F.max() <= mu * N * (1 + 1e-9)
+    lin_tight = simulate({**tight, "vehicle": {}})
+    assert np.hypot(lin_tight.creep_fx, lin_tight.creep_fy).max() > mu * N
