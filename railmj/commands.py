@@ -163,6 +163,7 @@ def register(sub) -> None:
     )
     r.set_defaults(func=_cmd_run)
     register_linear(sub)
+    register_optimise(sub)
 
 
 def _vehicle_from_args(args):
@@ -275,3 +276,68 @@ def register_linear(sub) -> None:
             p.add_argument("--step", type=float, default=2.0, help="sweep step [m/s] (2)")
             p.add_argument("--tol", type=float, default=0.01, help="bisection tolerance [m/s]")
         p.set_defaults(func=func)
+
+
+def _cmd_optimise(args) -> int:
+    from railmj.optimise import run_job
+
+    summary = run_job(
+        args.job,
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        replay=not args.no_replay,
+    )
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(
+        f"railmj optimise: {summary['job']} ({summary['method']}, objective "
+        f"{summary['objective']}), {summary['wall_time']:.1f} s"
+    )
+    first = next((r for r in summary["searches"] if r["feasible"]), None)
+    print(f"  {'rank':>4} {'search':<8} {'objective':>12} {'vs first':>9} {'evals':>6}  parameters")
+    for r in sorted(summary["searches"], key=lambda r: r.get("rank", 1e9)):
+        if not r["feasible"]:
+            print(f"  {'-':>4} {r['search']:<8} {'infeasible':>12} {'':>9} {r['evaluations']:6d}")
+            continue
+        imp = 1 - r["objective"] / first["objective"] if first else float("nan")
+        pars = ", ".join(
+            f"{k.split('.')[-1]}={v['value']:.4g} {v['unit']}" for k, v in r["parameters"].items()
+        )
+        extra = f"  -> {r['collapsed_layout']}" if "collapsed_layout" in r else ""
+        print(
+            f"  {r['rank']:>4} {r['search']:<8} {r['objective']:12.6g} {imp:+9.1%} "
+            f"{r['evaluations']:6d}  {pars}{extra}"
+        )
+    print(
+        f"  outputs in {args.out}: summary.json, history.csv, best_<search>.toml, job.toml"
+        + (", optimise.rrd" if summary.get("recording") else "")
+    )
+    return 0
+
+
+def register_optimise(sub) -> None:
+    o = sub.add_parser("optimise", help="headless CMA-ES search of suspension parameters")
+    o.add_argument("job", help="job file (.toml), see optimise/")
+    o.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    o.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="local worker processes (default: all cores; 1 = in process)",
+    )
+    o.add_argument(
+        "--scheduler",
+        metavar="ADDR",
+        help="Dask scheduler tcp://host:port, or 'local' for a local cluster",
+    )
+    o.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
+    o.add_argument(
+        "--no-replay",
+        action="store_true",
+        help="skip the time-domain replay of the best design in the recording",
+    )
+    o.add_argument("--json", action="store_true", help="print the summary as JSON")
+    o.set_defaults(func=_cmd_optimise)

@@ -123,6 +123,16 @@ def _toml_value(v: Any) -> str:
     raise ConfigError(f"cannot write {v!r} ({type(v).__name__}) to TOML")
 
 
+def _key(k: str) -> str:
+    """A TOML key: bare if it can be, else quoted (e.g. ``"lateral.c"``)."""
+    import re
+
+    k = str(k)
+    if re.fullmatch(r"[A-Za-z0-9_-]+", k):
+        return k
+    return '"' + k.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
 def to_toml(config: Mapping, _prefix: str = "") -> str:
     """Serialise a nested dict of TOML-compatible values (tables after plain keys)."""
     lines = []
@@ -134,14 +144,14 @@ def to_toml(config: Mapping, _prefix: str = "") -> str:
         elif isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
             arrays_of_tables.append((k, v))
         else:
-            lines.append(f"{k} = {_toml_value(v)}")
+            lines.append(f"{_key(k)} = {_toml_value(v)}")
     out = "\n".join(lines)
     for k, v in tables:
-        name = f"{_prefix}{k}"
+        name = f"{_prefix}{_key(k)}"
         body = to_toml(v, name + ".")
         out += f"\n\n[{name}]\n{body}" if body.strip() else f"\n\n[{name}]"
     for k, items in arrays_of_tables:
-        name = f"{_prefix}{k}"
+        name = f"{_prefix}{_key(k)}"
         for item in items:
             out += f"\n\n[[{name}]]\n{to_toml(item, name + '.')}"
     return out.strip() + "\n" if not _prefix else out.strip()

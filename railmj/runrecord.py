@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -360,6 +360,7 @@ def record_run(
     exaggeration: float = DEFAULT_EXAGGERATION,
     decimate: int | None = None,
     meta: Mapping[str, Any] | None = None,
+    extra_parts: Sequence[Any] = (),
 ) -> Path:
     """Write a rerun recording of a two-axle run for offline replay.
 
@@ -381,6 +382,9 @@ def record_run(
         :data:`MAX_FRAMES` frames. Samples are picked, not filtered.
     meta : mapping, optional
         Extra rows for the ``info`` table (after the run summary).
+    extra_parts : sequence of RecordingPart
+        Further parts for the same file (e.g. an optimiser's convergence curves,
+        :func:`railmj.recording.convergence_part`).
 
     Returns
     -------
@@ -451,4 +455,4 @@ def record_run(
         "track_config": dict(result.config["track"]),
         **(meta or {}),
     }
-    return write_recording(path, [part], meta=info)
+    return write_recording(path, [*extra_parts, part], meta=info)

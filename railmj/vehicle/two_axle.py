@@ -132,6 +132,14 @@ def load_vehicle_params(file: str | Path | None = None, overrides: Mapping | Non
     if overrides:
         check_keys(overrides, {**_ALLOWED, "file": None}, "vehicle.")
         params = deep_merge(params, {k: v for k, v in overrides.items() if k != "file"})
+        # a new layout keeps the file's values of the elements it shares and drops the
+        # rest (Ly1's c carries over to Ly2; a generic network does not inherit Ky)
+        for side, sus in overrides.get("suspension", {}).items():
+            new = sus.get("layout") if isinstance(sus, Mapping) else None
+            if new in LAYOUTS:
+                keep = set(LAYOUTS[new].topology.params()) | {"layout"}
+                merged = params["suspension"][side]
+                params["suspension"][side] = {k: v for k, v in merged.items() if k in keep}
     check_keys({k: v for k, v in params.items() if k != "_dir"}, _ALLOWED, "vehicle.")
     for key, unit in _UNITS.items():
         sect, name = key.split(".")
@@ -167,8 +175,12 @@ def load_vehicle_params(file: str | Path | None = None, overrides: Mapping | Non
         if not isinstance(sus, Mapping) or "layout" not in sus:
             raise ConfigError(f"vehicle.suspension.{side} needs a 'layout' ({prefix}...)")
         name = sus["layout"]
-        if name not in LAYOUTS or not str(name).startswith(prefix):
-            known = [n for n in LAYOUTS if n.startswith(prefix)]
+        if name not in LAYOUTS:
+            # any network layout may be used (the generic GN1/GN2 for searches, say);
+            # the named ones for this position are listed first
+            known = [n for n in LAYOUTS if n.startswith(prefix)] + [
+                n for n in LAYOUTS if not n.startswith(prefix)
+            ]
             raise ConfigError(
                 f"vehicle.suspension.{side}.layout must be one of {known}, got {name!r}"
             )

@@ -1,0 +1,900 @@
+"""Headless CMA-ES searches of suspension parameters (``railmj optimise JOB.toml``).
+
+A job file (TOML) names a base run config, the searches (one per layout, each with its
+parameters, physical bounds and units), the objective, the constraints, the evaluation
+method and the CMA-ES options::
+
+    [job]
+    name = "two-axle ride, study 1"
+    method = "frequency"          # frequency (linear, fast) | time (time-domain run)
+    objective = "rms"             # rms | P | element | weighted | target_frf
+    [base]                        # a run config (railmj run): vehicle, track, simulation
+    ...
+    [[search]]
+    name = "Ly4"
+    layout = "Ly4"                # sets vehicle.suspension.lateral.layout
+    [search.parameters]           # dotted paths under vehicle (lateral. = suspension.lateral.)
+    "lateral.k" = {min = 1e4, max = 1e7, unit = "N/m", log = true}
+    "lateral.c" = {min = 1e3, max = 1e5, unit = "N s/m"}
+    "lateral.bp" = {min = 1.0, max = 2e4, unit = "kg"}
+    [constraints.grid]            # RMS at each (speed, conicity) <= ratio x the default's
+    speeds = [11.2, 22.4, 33.5]   # m/s
+    conicities = [0.1, 0.3, 0.5]
+    max_ratio = 1.1               # or a matrix [speeds][conicities]
+    [cma]
+    popsize = 8
+    sigma0 = 0.25                 # in normalised (0..1) units
+    seed = 1
+    max_evals = 400
+
+Search variables are normalised to [0, 1] between the bounds, on a log scale where
+``log = true`` (the default when max/min > 100: element values that span decades).
+Candidates that are unstable (least damping ratio <= 0) or diverge are infeasible,
+with the reason in the history; they never stop the job. Constraints go to pycma as
+``tell(X, F, constraints_values=G)`` (``G <= 0`` feasible); the result is the best
+*feasible* design over all evaluations.
+
+Determinism: every evaluation is a pure function of the candidate; CMA-ES's random
+numbers come from its seed. The same job therefore gives the same result with 1 or
+N worker processes or on a Dask cluster, and a job resumed from its last checkpoint
+(written atomically after every generation, with the NumPy random state) finishes with
+the same result as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import json
+import math
+import os
+import pickle
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from railmj.config import deep_merge, load_toml, to_toml
+from railmj.errors import ConfigError, ParameterError, RailmjError
+from railmj.layouts import LAYOUTS, collapsed_layout, layout
+from railmj.results import atomic_write, write_json
+
+__all__ = [
+    "DaskExecutor",
+    "Job",
+    "Parameter",
+    "ProcessExecutor",
+    "SerialExecutor",
+    "evaluate",
+    "load_job",
+    "run_job",
+]
+
+OBJECTIVES = ("rms", "P", "element", "weighted", "target_frf")
+METHODS = ("frequency", "time")
+PENALTY = 1.0e9  # objective of an infeasible (unstable/diverged) candidate: rank last
+_ALIASES = {"lateral.": "suspension.lateral.", "longitudinal.": "suspension.longitudinal."}
+
+
+# ------------------------------------------------------------------------ job file
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A searched vehicle value: dotted path under ``vehicle``, bounds, unit, scale."""
+
+    path: str
+    min: float
+    max: float
+    unit: str
+    log: bool
+    initial: float | None = None
+
+    def to_physical(self, u: float) -> float:
+        u = min(max(float(u), 0.0), 1.0)
+        if self.log:
+            return float(
+                math.exp(math.log(self.min) + u * (math.log(self.max) - math.log(self.min)))
+            )
+        return float(self.min + u * (self.max - self.min))
+
+    def to_unit(self, x: float) -> float:
+        if self.log:
+            return (math.log(x) - math.log(self.min)) / (math.log(self.max) - math.log(self.min))
+        return (x - self.min) / (self.max - self.min)
+
+
+@dataclass
+class Search:
+    name: str
+    overrides: dict  # vehicle overrides that define the design (layout, fixed values)
+    parameters: list[Parameter]
+    static: str | None = None  # static spring set aside when naming a collapsed GN layout
+
+
+@dataclass
+class Job:
+    """A validated job (see the module docstring)."""
+
+    name: str
+    method: str
+    objective: dict
+    base: dict
+    searches: list[Search]
+    constraints: dict
+    cma: dict
+    source: dict = field(default_factory=dict)
+
+    def resolved(self) -> dict:
+        """The job as run (defaults filled in), for ``job.toml`` in the output folder."""
+        return self.source
+
+
+_CMA_DEFAULTS = {"popsize": 8, "sigma0": 0.25, "seed": 1, "max_evals": 400, "tolx": 1e-4}
+_UNIT_BY_KIND = {"spring": "N/m", "damper": "N s/m", "inerter": "kg"}
+
+
+def _expand(path: str) -> str:
+    for short, full in _ALIASES.items():
+        if path.startswith(short):
+            return full + path[len(short) :]
+    return path
+
+
+def _get(d: Mapping, dotted: str):
+    node: Any = d
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            raise KeyError(dotted)
+        node = node[part]
+    return node
+
+
+def _set(d: dict, dotted: str, value) -> None:
+    parts = dotted.split(".")
+    node = d
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+    node[parts[-1]] = value
+
+
+def _parameter(search: str, path: str, spec: Any, design: Mapping) -> Parameter:
+    where = f"search {search!r}, parameter {path!r}"
+    if not isinstance(spec, Mapping):
+        raise ConfigError(f"{where}: expected a table {{min, max, unit}}, got {spec!r}")
+    unknown = set(spec) - {"min", "max", "unit", "log", "initial"}
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown keys {sorted(unknown)} (allowed: min, max, unit, log, initial)"
+        )
+    full = _expand(path)
+    # the unit must be stated, and must be the element's unit where it is one
+    expected = None
+    if full.startswith("suspension."):
+        side = full.split(".")[1]
+        if side not in ("lateral", "longitudinal") or len(full.split(".")) != 3:
+            raise ConfigError(f"{where}: expected lateral.<element> or longitudinal.<element>")
+        name = design["suspension"][side]["layout"]
+        net = layout(name, **{k: 1.0 for k in LAYOUTS[name].topology.params()})
+        elem = full.split(".")[2]
+        if elem not in net.params:
+            raise ConfigError(
+                f"{where}: layout {name} has no element {elem!r}; its elements are "
+                + ", ".join(f"{p} [{net.unit_of(p)}]" for p in net.params)
+            )
+        expected = net.unit_of(elem)
+    if "unit" not in spec:
+        raise ConfigError(
+            f"{where}: 'unit' is missing (expected {expected or 'its SI unit'}); "
+            "units are required so a bound cannot be read in the wrong one"
+        )
+    unit = str(spec["unit"])
+    if expected is not None and unit != expected:
+        raise ConfigError(f"{where}: unit must be {expected!r} for this element, got {unit!r}")
+    for key in ("min", "max"):
+        if key not in spec:
+            raise ConfigError(f"{where}: {key!r} [{unit}] is missing")
+        v = spec[key]
+        if not isinstance(v, int | float) or not math.isfinite(v):
+            raise ConfigError(f"{where}: {key} must be a finite number [{unit}], got {v!r}")
+    lo, hi = float(spec["min"]), float(spec["max"])
+    if not lo < hi:
+        raise ConfigError(
+            f"{where}: lower bound {lo:g} {unit} is not below upper bound {hi:g} {unit}"
+        )
+    log = bool(spec.get("log", lo > 0 and hi / lo > 100.0))
+    if log and lo <= 0:
+        raise ConfigError(f"{where}: a log-scaled parameter needs min > 0 [{unit}], got {lo:g}")
+    init = spec.get("initial")
+    if init is not None and not lo <= float(init) <= hi:
+        raise ConfigError(f"{where}: initial {init} {unit} is outside [{lo:g}, {hi:g}] {unit}")
+    return Parameter(full, lo, hi, unit, log, None if init is None else float(init))
+
+
+def load_job(job: str | Path | Mapping) -> Job:
+    """Read and validate a job (file path or dict) before any evaluation."""
+    from railmj.config import check_keys
+    from railmj.simulate import RUN_KEYS, resolve_config
+
+    src = load_toml(job) if isinstance(job, str | Path) else copy.deepcopy(dict(job))
+    base_dir = Path(job).resolve().parent if isinstance(job, str | Path) else Path.cwd()
+    check_keys(
+        src,
+        {
+            "job": None,
+            "base": None,
+            "search": None,
+            "constraints": None,
+            "cma": None,
+            "objective": None,
+        },
+    )
+    head = src.get("job", {})
+    check_keys(head, {"name": None, "method": None, "objective": None}, "job.")
+    method = head.get("method", "frequency")
+    if method not in METHODS:
+        raise ConfigError(f"job.method must be one of {list(METHODS)}, got {method!r}")
+    objective = src.get("objective", {})
+    if isinstance(head.get("objective"), str):
+        objective = {**objective, "kind": head["objective"]}
+    kind = objective.get("kind", "rms")
+    if kind not in OBJECTIVES:
+        raise ConfigError(f"unknown objective {kind!r}; objectives: {', '.join(OBJECTIVES)}")
+    objective = {"kind": kind, **{k: v for k, v in objective.items() if k != "kind"}}
+    base = copy.deepcopy(src.get("base", {}))
+    check_keys(base, RUN_KEYS, "base.")
+    vfile = base.get("vehicle", {}).get("file")
+    if vfile and not Path(vfile).is_absolute():
+        base["vehicle"]["file"] = str(base_dir / vfile)
+    resolve_config(base)  # the base itself must be a valid run
+    searches_src = src.get("search", [])
+    if isinstance(searches_src, Mapping):
+        searches_src = [searches_src]
+    if not searches_src:
+        raise ConfigError("a job needs at least one [[search]] with parameters")
+    searches = []
+    for i, s in enumerate(searches_src):
+        check_keys(
+            s,
+            {
+                "name": None,
+                "layout": None,
+                "longitudinal_layout": None,
+                "fixed": None,
+                "parameters": None,
+                "static": None,
+            },
+            f"search[{i}].",
+        )
+        name = s.get("name") or s.get("layout") or f"search{i}"
+        over: dict = {}
+        if "layout" in s:
+            if s["layout"] not in LAYOUTS:
+                raise ConfigError(
+                    f"search {name!r}: unknown layout {s['layout']!r}; known: {', '.join(LAYOUTS)}"
+                )
+            over = {"suspension": {"lateral": {"layout": s["layout"]}}}
+        if "longitudinal_layout" in s:
+            over = deep_merge(
+                over, {"suspension": {"longitudinal": {"layout": s["longitudinal_layout"]}}}
+            )
+        for path, value in (s.get("fixed") or {}).items():
+            _set(over, _expand(path), value)
+        design = _design_vehicle(base, over)
+        params_src = s.get("parameters") or {}
+        if not params_src:
+            raise ConfigError(f"search {name!r} has no parameters")
+        params = [_parameter(name, p, spec, design) for p, spec in params_src.items()]
+        # every element of the layout needs a value: searched, fixed, or the base's
+        for side in ("lateral", "longitudinal"):
+            sus = design["suspension"][side]
+            lay = LAYOUTS[sus["layout"]]
+            searched = {
+                p.path.split(".")[-1] for p in params if p.path.startswith(f"suspension.{side}.")
+            }
+            missing = [
+                q
+                for q in lay.topology.params()
+                if q not in sus and q not in searched and q not in lay.defaults
+            ]
+            if missing:
+                raise ConfigError(
+                    f"search {name!r}: {side} layout {sus['layout']} element(s) {missing} have "
+                    "no value: search them or give them under 'fixed'"
+                )
+        searches.append(Search(str(name), over, params, s.get("static")))
+    constraints = copy.deepcopy(src.get("constraints", {}))
+    check_keys(constraints, {"grid": None}, "constraints.")
+    if "grid" in constraints:
+        g = constraints["grid"]
+        check_keys(
+            g,
+            {"speeds": None, "conicities": None, "max_ratio": None, "reference": None},
+            "constraints.grid.",
+        )
+        for key in ("speeds", "conicities", "max_ratio"):
+            if key not in g:
+                raise ConfigError(f"constraints.grid.{key} is missing")
+        sp, co = np.asarray(g["speeds"], float), np.asarray(g["conicities"], float)
+        if sp.ndim != 1 or np.any(sp <= 0):
+            raise ConfigError(
+                f"constraints.grid.speeds must be positive speeds [m/s], got {g['speeds']}"
+            )
+        if co.ndim != 1 or np.any((co <= 0) | (co >= 1)):
+            raise ConfigError(
+                f"constraints.grid.conicities must be in (0, 1) [-], got {g['conicities']}"
+            )
+        ratio = np.broadcast_to(np.asarray(g["max_ratio"], float), (sp.size, co.size))
+        if np.any(ratio <= 0):
+            raise ConfigError(f"constraints.grid.max_ratio must be > 0 [-], got {g['max_ratio']}")
+        g["max_ratio"] = ratio.tolist()
+    cma_opts = {**_CMA_DEFAULTS, **src.get("cma", {})}
+    check_keys(cma_opts, {k: None for k in _CMA_DEFAULTS}, "cma.")
+    if int(cma_opts["popsize"]) < 2 or int(cma_opts["max_evals"]) < 1:
+        raise ConfigError("cma.popsize must be >= 2 and cma.max_evals >= 1")
+    if not 0 < float(cma_opts["sigma0"]) <= 1:
+        raise ConfigError(
+            f"cma.sigma0 must be in (0, 1] (normalised units), got {cma_opts['sigma0']}"
+        )
+    if kind == "element":
+        target = objective.get("parameter")
+        for s in searches:
+            if target is None or _expand(target) not in [p.path for p in s.parameters]:
+                raise ConfigError(
+                    f"objective 'element' needs 'parameter' naming a searched "
+                    f"parameter of every search; got {target!r}"
+                )
+    if kind == "target_frf" and "target" not in objective:
+        raise ConfigError("objective 'target_frf' needs 'target': element values to match")
+    if kind == "P" and len(objective.get("tracks", [])) < 1:
+        raise ConfigError("objective 'P' needs 'tracks': a list of track configs")
+    if kind == "weighted":
+        terms = objective.get("terms", {})
+        if not terms:
+            raise ConfigError("objective 'weighted' needs 'terms' (e.g. {rms = 1.0, tgamma = 0.1})")
+        for t in terms:
+            if t not in ("rms", "tgamma"):
+                raise ConfigError(f"unknown weighted objective term {t!r}; terms: rms, tgamma")
+    resolved = {
+        "job": {"name": head.get("name", "railmj job"), "method": method},
+        "objective": objective,
+        "base": base,
+        "search": searches_src,
+        "constraints": constraints,
+        "cma": cma_opts,
+    }
+    return Job(
+        head.get("name", "railmj job"),
+        method,
+        objective,
+        base,
+        searches,
+        constraints,
+        cma_opts,
+        resolved,
+    )
+
+
+def _design_vehicle(base: Mapping, overrides: Mapping) -> dict:
+
+    cfg = deep_merge(base, {"vehicle": overrides})
+    lat = cfg["vehicle"].get("suspension", {}).get("lateral", {})
+    # a layout change drops the base layout's element values that the new one lacks
+    if "layout" in overrides.get("suspension", {}).get("lateral", {}):
+        name = lat["layout"]
+        keep = set(LAYOUTS[name].topology.params()) | {"layout"}
+        base_lat = base.get("vehicle", {}).get("suspension", {}).get("lateral", {})
+        cfg["vehicle"]["suspension"]["lateral"] = {
+            k: v for k, v in {**base_lat, **lat}.items() if k in keep
+        }
+    try:
+        vehicle = _vehicle_with_defaults(cfg)
+    except RailmjError as exc:
+        raise ConfigError(f"design {overrides}: {exc}") from None
+    return vehicle
+
+
+def _vehicle_with_defaults(cfg: Mapping) -> dict:
+    from railmj.vehicle.two_axle import load_vehicle_params
+
+    veh = dict(cfg.get("vehicle", {}))
+    file = veh.pop("file", None)
+    # element values may be missing here (they come from the search): check layout only
+    p = load_vehicle_params(file, {k: v for k, v in veh.items()})
+    return p
+
+
+# ---------------------------------------------------------------------- evaluation
+
+
+def candidate_config(
+    job_base: Mapping, search_over: Mapping, params: Sequence[Parameter], x: Sequence[float]
+) -> dict:
+    """The run config of a candidate (physical values ``x``)."""
+    cfg = copy.deepcopy(dict(job_base))
+    over = copy.deepcopy(dict(search_over))
+    for p, v in zip(params, x, strict=True):
+        _set(over, p.path, float(v))
+    cfg["vehicle"] = deep_merge(cfg.get("vehicle", {}), over)
+    if "layout" in search_over.get("suspension", {}).get("lateral", {}):
+        lat = cfg["vehicle"]["suspension"]["lateral"]
+        keep = set(LAYOUTS[lat["layout"]].topology.params()) | {"layout"}
+        cfg["vehicle"]["suspension"]["lateral"] = {k: v for k, v in lat.items() if k in keep}
+    return cfg
+
+
+def _ride(cfg: Mapping, method: str, track: Mapping | None = None) -> dict:
+    """RMS (and T-gamma) of one run, by the job's method."""
+    from railmj.linear import frequency_run
+    from railmj.simulate import simulate
+
+    if track is not None:
+        cfg = {**cfg, "track": track}
+    if method == "frequency":
+        return frequency_run(cfg, psd=False)
+    return simulate(cfg).summary()
+
+
+def _grid_rms(cfg: Mapping, grid: Mapping, method: str) -> np.ndarray:
+    out = np.empty((len(grid["speeds"]), len(grid["conicities"])))
+    for i, V in enumerate(grid["speeds"]):
+        for j, lam in enumerate(grid["conicities"]):
+            c = copy.deepcopy(dict(cfg))
+            c.setdefault("simulation", {})["speed"] = float(V)
+            c.setdefault("vehicle", {}).setdefault("contact", {})["conicity"] = float(lam)
+            out[i, j] = _ride(c, method)["rms_lateral_accel_cog"]
+    return out
+
+
+def _target_frf_error(cfg: Mapping, target: Mapping) -> float:
+    """RMS over 0.5-20 Hz of log|H| - log|H_target| (carbody acceleration FRF)."""
+    from railmj.linear import linearise, vehicle_at
+    from railmj.simulate import resolve_config
+
+    f = np.geomspace(0.5, 20.0, 60)
+
+    def H(c):
+        rc = resolve_config(c)
+        lin = linearise(
+            vehicle_at(
+                {**rc["vehicle"], "_dir": rc["_vehicle_dir"]}, float(rc["simulation"]["speed"])
+            )
+        )
+        return np.abs(lin.frf(f, ["accel_cog"])[:, 0])
+
+    tcfg = copy.deepcopy(dict(cfg))
+    for path, v in target.items():
+        _set(tcfg.setdefault("vehicle", {}), _expand(path), float(v))
+    key = json.dumps(tcfg, sort_keys=True, default=repr)
+    if key not in _TARGET_CACHE:  # the target's FRF is the same for every candidate
+        _TARGET_CACHE.clear()
+        _TARGET_CACHE[key] = H(tcfg)
+    return float(np.sqrt(np.mean((np.log(H(cfg)) - np.log(_TARGET_CACHE[key])) ** 2)))
+
+
+_TARGET_CACHE: dict[str, np.ndarray] = {}
+
+
+def evaluate(task: Mapping) -> dict:
+    """Evaluate one candidate (a picklable task dict; runs in any worker).
+
+    Returns ``objective``, ``constraints`` (list, <= 0 feasible), ``feasible``,
+    ``reason`` (why infeasible), ``rms`` and the physical parameter values.
+    """
+    from railmj.errors import SimulationError
+
+    cfg = task["config"]
+    kind = task["objective"]["kind"]
+    method = task["method"]
+    out = {"x": list(task["x"]), "reason": "", "rms": float("nan"), "tgamma": float("nan")}
+    ng = task["n_constraints"]
+    try:
+        if kind == "target_frf":
+            obj = _target_frf_error(cfg, task["objective"]["target"])
+        elif kind == "P":
+            refs = task["reference"]["tracks"]
+            vals = [
+                _ride(cfg, method, tr)["rms_lateral_accel_cog"] / refs[i]
+                for i, tr in enumerate(task["objective"]["tracks"])
+            ]
+            obj = float(np.mean(vals))
+            out["rms"] = obj
+        else:
+            ride = _ride(cfg, method)
+            out["rms"] = float(ride["rms_lateral_accel_cog"])
+            out["tgamma"] = float(ride["tgamma_mean"])
+            if kind == "rms":
+                obj = out["rms"]
+            elif kind == "element":
+                obj = float(_get(cfg["vehicle"], _expand(task["objective"]["parameter"])))
+            else:  # weighted
+                terms = task["objective"]["terms"]
+                obj = sum(
+                    float(w) * {"rms": out["rms"], "tgamma": out["tgamma"]}[t]
+                    for t, w in terms.items()
+                )
+        g = []
+        if "grid" in task["constraints"]:
+            grid = task["constraints"]["grid"]
+            rms = _grid_rms(cfg, grid, method)
+            ref = np.asarray(task["reference"]["grid"])
+            g = list((rms / ref - np.asarray(grid["max_ratio"])).ravel())
+        out.update(
+            objective=float(obj), constraints=[float(v) for v in g], feasible=all(v <= 0 for v in g)
+        )
+        if not all(v <= 0 for v in g):
+            out["reason"] = "constraint violated"
+    except (SimulationError, ParameterError) as exc:
+        out.update(
+            objective=PENALTY,
+            constraints=[1.0] * ng,
+            feasible=False,
+            reason=str(exc).split(";")[0][:200],
+        )
+    return out
+
+
+# ------------------------------------------------------------------------ executors
+
+
+class SerialExecutor:
+    """Evaluate in this process."""
+
+    workers = 1
+
+    def map(self, fn: Callable, tasks: Sequence) -> list:
+        return [fn(t) for t in tasks]
+
+    def close(self) -> None:
+        pass
+
+
+class ProcessExecutor:
+    """Evaluate on ``workers`` local processes (default: all cores)."""
+
+    def __init__(self, workers: int | None = None):
+        self.workers = workers or os.cpu_count() or 1
+        import multiprocessing as mp
+
+        self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("spawn"))
+
+    def map(self, fn: Callable, tasks: Sequence) -> list:
+        return list(self._pool.map(fn, tasks))
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor:
+    """Evaluate on a Dask cluster: ``address`` of a scheduler (``tcp://host:port``) or
+    ``"local"`` for a local cluster (needs the ``[dist]`` extra)."""
+
+    def __init__(self, address: str, workers: int | None = None):
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            raise ConfigError(
+                "the Dask backend needs dask[distributed]: pip install -e '.[dist]'"
+            ) from None
+        if address == "local":
+            self._cluster = LocalCluster(
+                n_workers=workers or 2, threads_per_worker=1, processes=True
+            )
+            self._client = Client(self._cluster)
+        else:
+            self._cluster = None
+            self._client = Client(address)
+        self.workers = len(self._client.scheduler_info().get("workers", {})) or 1
+
+    def map(self, fn: Callable, tasks: Sequence) -> list:
+        futures = self._client.map(fn, list(tasks), pure=False)
+        return self._client.gather(futures)
+
+    def close(self) -> None:
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def make_executor(workers: int | None = None, scheduler: str | None = None):
+    if scheduler:
+        return DaskExecutor(scheduler, workers)
+    if workers == 1:
+        return SerialExecutor()
+    return ProcessExecutor(workers)
+
+
+# ---------------------------------------------------------------------------- search
+
+
+@dataclass
+class SearchState:
+    """Everything needed to resume a search (pickled after every generation)."""
+
+    index: int
+    es: Any
+    rng_state: Any
+    generation: int = 0
+    evaluations: int = 0
+    best: dict | None = None
+    history: list = field(default_factory=list)
+    done: bool = False
+
+
+def _reference(job: Job, executor) -> dict:
+    """Reference values of the default (base) vehicle: grid RMS, per-track RMS."""
+    from railmj.errors import SimulationError
+
+    ref: dict = {}
+    base = job.base
+    try:
+        if "grid" in job.constraints:
+            ref["grid"] = _grid_rms(base, job.constraints["grid"], job.method).tolist()
+        if job.objective["kind"] == "P":
+            ref["tracks"] = [
+                _ride(base, job.method, tr)["rms_lateral_accel_cog"]
+                for tr in job.objective["tracks"]
+            ]
+    except SimulationError as exc:
+        raise ConfigError(
+            f"the reference (base) vehicle of the job cannot be evaluated: {exc}"
+        ) from None
+    return ref
+
+
+def _progress(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _checkpoint(out: Path, states: list[SearchState], reference: dict) -> None:
+    blob = pickle.dumps({"states": states, "reference": reference, "version": 1})
+    atomic_write(out / "checkpoint.pkl", lambda p: p.write_bytes(blob))
+
+
+def run_search(
+    job: Job,
+    si: int,
+    state: SearchState | None,
+    executor,
+    reference: dict,
+    save: Callable[[SearchState], None],
+    log: Callable[[str], None],
+) -> SearchState:
+    import cma
+
+    search = job.searches[si]
+    params = search.parameters
+    opts = job.cma
+    # pycma needs at least two variables; a one-parameter search gets an inert second
+    # coordinate (it affects nothing and is dropped from every candidate)
+    pad = len(params) == 1
+    if state is None:
+        x0 = [p.to_unit(p.initial) if p.initial is not None else 0.5 for p in params]
+        x0 = x0 + [0.5] if pad else x0
+        es = cma.CMAEvolutionStrategy(
+            x0,
+            float(opts["sigma0"]),
+            {
+                "bounds": [0.0, 1.0],
+                "seed": int(opts["seed"]),
+                "popsize": int(opts["popsize"]),
+                "verbose": -9,
+                "tolx": float(opts["tolx"]),
+                "maxfevals": int(opts["max_evals"]),
+            },
+        )
+        # pycma draws from NumPy's global generator: its state is part of a checkpoint
+        state = SearchState(si, es, np.random.get_state())  # noqa: NPY002
+    else:
+        np.random.set_state(state.rng_state)  # noqa: NPY002
+    es = state.es
+    ng = len(np.asarray(reference.get("grid", [])).ravel()) if "grid" in job.constraints else 0
+    t_start = time.perf_counter()
+    evals_start = state.evaluations
+    while not state.done:
+        if es.stop() or state.evaluations >= int(opts["max_evals"]):
+            state.done = True
+            break
+        X = es.ask()
+        phys = [
+            [p.to_physical(u) for p, u in zip(params, x[: len(params)], strict=True)] for x in X
+        ]
+        tasks = [
+            {
+                "config": candidate_config(job.base, search.overrides, params, xp),
+                "x": xp,
+                "objective": job.objective,
+                "method": job.method,
+                "constraints": job.constraints,
+                "reference": reference,
+                "n_constraints": ng,
+            }
+            for xp in phys
+        ]
+        results = executor.map(evaluate, tasks)
+        F = [r["objective"] for r in results]
+        if ng:
+            es.tell(X, F, constraints_values=[r["constraints"] for r in results])
+        else:
+            es.tell(X, F)
+        state.generation += 1
+        for r in results:
+            state.evaluations += 1
+            row = {
+                "search": search.name,
+                "generation": state.generation,
+                "evaluation": state.evaluations,
+                "objective": r["objective"],
+                "rms": r["rms"],
+                "feasible": r["feasible"],
+                "reason": r["reason"],
+                **{p.path: v for p, v in zip(params, r["x"], strict=True)},
+            }
+            state.history.append(row)
+            if r["feasible"] and (state.best is None or r["objective"] < state.best["objective"]):
+                state.best = {**row, "x": r["x"]}
+        state.rng_state = np.random.get_state()  # noqa: NPY002
+        save(state)
+        rate = (state.evaluations - evals_start) / max(time.perf_counter() - t_start, 1e-9)
+        left = max(int(opts["max_evals"]) - state.evaluations, 0)
+        best = state.best["objective"] if state.best else float("nan")
+        nfeas = sum(r["feasible"] for r in results)
+        log(
+            f"[{search.name}] gen {state.generation:3d}  evals {state.evaluations:5d}  "
+            f"best {best:.6g}  feasible {nfeas}/{len(results)}  "
+            f"~{left / rate if rate > 0 else float('nan'):.0f} s left (max)"
+        )
+    return state
+
+
+def run_job(
+    job: Job | str | Path | Mapping,
+    out: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    log: Callable[[str], None] = _progress,
+    replay: bool = True,
+) -> dict:
+    """Run every search of ``job``; write the outputs to ``out`` (see ``railmj optimise``)."""
+    job = job if isinstance(job, Job) else load_job(job)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ck = out / "checkpoint.pkl"
+    t0 = time.perf_counter()
+    executor = make_executor(workers, scheduler)
+    try:
+        if resume and ck.is_file():
+            data = pickle.loads(ck.read_bytes())
+            states, reference = data["states"], data["reference"]
+            log(f"resuming from {ck} ({sum(s.evaluations for s in states if s)} evaluations)")
+        else:
+            if resume:
+                log(f"no checkpoint in {out}: starting afresh")
+            reference = _reference(job, executor)
+            states = [None] * len(job.searches)
+        atomic_write(out / "job.toml", lambda p: p.write_text(to_toml(job.resolved())))
+        for si in range(len(job.searches)):
+            if states[si] is not None and states[si].done:
+                continue
+
+            def save(st, si=si):
+                states[si] = st
+                _checkpoint(out, states, reference)
+
+            states[si] = run_search(job, si, states[si], executor, reference, save, log)
+            _checkpoint(out, states, reference)
+    finally:
+        executor.close()
+    wall = time.perf_counter() - t0
+    return _write_outputs(job, states, reference, out, wall, replay, log)
+
+
+def _write_outputs(job: Job, states, reference, out: Path, wall: float, replay: bool, log) -> dict:
+    rows = []
+    for st, search in zip(states, job.searches, strict=True):
+        best = st.best
+        entry = {
+            "search": search.name,
+            "evaluations": st.evaluations,
+            "generations": st.generation,
+            "feasible": best is not None,
+        }
+        if best is not None:
+            entry["objective"] = best["objective"]
+            entry["rms"] = best["rms"]
+            entry["parameters"] = {
+                p.path: {"value": v, "unit": p.unit}
+                for p, v in zip(search.parameters, best["x"], strict=True)
+            }
+            cfg = candidate_config(job.base, search.overrides, search.parameters, best["x"])
+            lat = cfg["vehicle"].get("suspension", {}).get("lateral", {})
+            if lat.get("layout", "").startswith("GN"):
+                net = layout(lat["layout"], **{k: v for k, v in lat.items() if k != "layout"})
+                entry["collapsed_layout"] = collapsed_layout(net, search.static or "ky")
+            name = f"best_{search.name}.toml".replace("/", "_")
+            atomic_write(out / name, lambda p, c=cfg: p.write_text(to_toml(c)))
+            entry["vehicle_config"] = name
+        rows.append(entry)
+    feasible = [r for r in rows if r["feasible"]]
+    feasible.sort(key=lambda r: r["objective"])
+    first = next((r for r in rows if r["feasible"]), None)
+    for rank, r in enumerate(feasible, 1):
+        r["rank"] = rank
+        if first is not None and first["objective"] > 0:
+            r["improvement_over_first_search"] = 1.0 - r["objective"] / first["objective"]
+    summary = {
+        "job": job.name,
+        "method": job.method,
+        "objective": job.objective["kind"],
+        "wall_time": wall,
+        "reference": reference,
+        "searches": rows,
+        "ranking": [r["search"] for r in feasible],
+        "units": {"objective": "m/s^2 for rms; see the job", "wall_time": "s"},
+    }
+    # history CSV
+    keys: list[str] = []
+    for st in states:
+        for row in st.history:
+            for k in row:
+                if k not in keys:
+                    keys.append(k)
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=keys)
+    w.writeheader()
+    for st in states:
+        for row in st.history:
+            w.writerow(row)
+    atomic_write(out / "history.csv", lambda p: p.write_text(buf.getvalue()))
+    if replay and feasible:
+        try:
+            _write_recording(job, states, feasible[0], out)
+            summary["recording"] = "optimise.rrd"
+        except RailmjError as exc:  # a replay failure must not lose the results
+            summary["recording_error"] = str(exc)
+            log(f"recording skipped: {exc}")
+    write_json(out / "summary.json", summary)
+    return summary
+
+
+def _write_recording(job: Job, states, best_row: Mapping, out: Path) -> None:
+    from railmj.recording import convergence_part
+    from railmj.runrecord import record_run
+    from railmj.simulate import simulate
+
+    hist = {}
+    for st, search in zip(states, job.searches, strict=True):
+        if not st.history:
+            continue
+        obj = np.array([h["objective"] for h in st.history], dtype=float)
+        obj[obj >= PENALTY] = np.nan
+        best = np.fmin.accumulate(np.where(np.isnan(obj), np.inf, obj))
+        best[np.isinf(best)] = np.nan
+        hist[f"{search.name}/objective"] = obj
+        hist[f"{search.name}/best"] = best
+    n = max(len(v) for v in hist.values())
+    padded = {k: np.concatenate([v, np.full(n - len(v), np.nan)]) for k, v in hist.items()}
+    padded["evaluations"] = np.arange(1, n + 1)
+    conv = convergence_part(padded, x_key="evaluations")
+    si = [s.name for s in job.searches].index(best_row["search"])
+    search = job.searches[si]
+    cfg = candidate_config(job.base, search.overrides, search.parameters, states[si].best["x"])
+    sim = cfg.setdefault("simulation", {})
+    sim["duration"] = min(float(sim.get("duration", 30.0)), 20.0)
+    sim["settle"] = min(float(sim.get("settle", 5.0)), 0.5 * sim["duration"])
+    sim["metrics_window"] = []
+    result = simulate(cfg)
+    record_run(
+        result,
+        out / "optimise.rrd",
+        extra_parts=[conv],
+        meta={"job": job.name, "best design": best_row["search"]},
+    )

@@ -1,0 +1,326 @@
+"""Tier D/E: CMA-ES searches (issue 5): recovery, constraints, determinism, resume, bad jobs."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from railmj.config import to_toml
+from railmj.errors import ConfigError
+from railmj.linear import frequency_run
+from railmj.optimise import candidate_config, load_job, run_job
+
+ROOT = Path(__file__).resolve().parents[1]
+
+BASE = {
+    "track": {"kind": "random", "seed": 1, "length": 1500.0},
+    "simulation": {"speed": 31.0, "duration": 40.0, "settle": 5.0},
+}
+LY2 = {
+    "layout": "Ly2",
+    "parameters": {
+        "lateral.c": {"min": 1.0e3, "max": 1.0e5, "unit": "N s/m"},
+        "lateral.bp": {"min": 1.0, "max": 2.0e4, "unit": "kg"},
+    },
+}
+
+
+def ride_job(max_evals=60, searches=None, **cma):
+    return {
+        "job": {"name": "test ride", "method": "frequency", "objective": "rms"},
+        "base": BASE,
+        "cma": {"popsize": 6, "sigma0": 0.25, "seed": 3, "max_evals": max_evals, **cma},
+        "search": searches or [LY2],
+    }
+
+
+def quiet(msg):
+    pass
+
+
+def test_recovers_a_known_optimum_within_budget(tmp_path):
+    """Tune Ly2 to the carbody-acceleration FRF of a known design: CMA-ES must find the
+    design's values (the FRF determines c and bp uniquely)."""
+    target = {"lateral.c": 2.2e4, "lateral.bp": 650.0}
+    job = {**ride_job(max_evals=240), "objective": {"kind": "target_frf", "target": target}}
+    job["job"]["objective"] = "target_frf"
+    s = run_job(job, tmp_path, workers=1, log=quiet, replay=False)
+    best = s["searches"][0]
+    assert best["evaluations"] <= 240  # the stated budget
+    # 1 % on each value: the FRF misfit at 1 % off is ~1e-3 in log|H|, far above the
+    # optimiser's final misfit (tolx 1e-4 in normalised units ~ 0.05 % of a decade)
+    assert best["parameters"]["suspension.lateral.c"]["value"] == pytest.approx(2.2e4, rel=0.01)
+    assert best["parameters"]["suspension.lateral.bp"]["value"] == pytest.approx(650.0, rel=0.01)
+    assert best["objective"] < 1e-3
+
+
+def test_ride_study_outputs_and_ranking(tmp_path):
+    ly1 = {
+        "layout": "Ly1",
+        "parameters": {"lateral.c": {"min": 1.0e3, "max": 1.0e5, "unit": "N s/m"}},
+    }
+    s = run_job(ride_job(max_evals=60, searches=[ly1, LY2]), tmp_path, workers=1, log=quiet)
+    for f in (
+        "summary.json",
+        "history.csv",
+        "job.toml",
+        "best_Ly1.toml",
+        "best_Ly2.toml",
+        "optimise.rrd",
+        "checkpoint.pkl",
+    ):
+        assert (tmp_path / f).is_file(), f
+    assert s["ranking"] == ["Ly2", "Ly1"]  # an added inerter cannot make the best ride worse
+    ly2 = next(r for r in s["searches"] if r["search"] == "Ly2")
+    assert ly2["improvement_over_first_search"] > 0.05
+    # the tuned vehicle file is a runnable config that reproduces the reported RMS
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "railmj.cli",
+            "run",
+            str(tmp_path / "best_Ly2.toml"),
+            "--method",
+            "frequency",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["rms_lateral_accel_cog"] == pytest.approx(ly2["rms"], rel=1e-12)
+    lines = (tmp_path / "history.csv").read_text().splitlines()
+    assert len(lines) == 1 + sum(x["evaluations"] for x in s["searches"])
+
+
+def test_constrained_search_is_feasible_when_rechecked(tmp_path):
+    """Minimise Kx subject to RMS on a speed x conicity grid <= 110 % of the default."""
+    grid = {"speeds": [20.0, 31.0], "conicities": [0.1, 0.3], "max_ratio": 1.1}
+    job = {
+        "job": {"name": "min Kx", "method": "frequency", "objective": "element"},
+        "objective": {"parameter": "longitudinal.Kx"},
+        "base": BASE,
+        "constraints": {"grid": grid},
+        "cma": {"popsize": 6, "sigma0": 0.3, "seed": 2, "max_evals": 90},
+        "search": [
+            {
+                "layout": "Ly1",
+                "parameters": {
+                    "longitudinal.Kx": {"min": 1.0e4, "max": 1.0e6, "unit": "N/m"},
+                    "lateral.c": {"min": 5.0e3, "max": 5.0e4, "unit": "N s/m"},
+                },
+            }
+        ],
+    }
+    s = run_job(job, tmp_path, workers=1, log=quiet, replay=False)
+    best = s["searches"][0]
+    assert best["feasible"]
+    kx = best["parameters"]["suspension.longitudinal.Kx"]["value"]
+    assert kx < 1.0e6  # below the default vehicle's 1e6 N/m
+    # independent re-check: fresh frequency-domain runs of the tuned and the default
+    # vehicle at every grid point
+    tuned = candidate_config(BASE, {}, [], [])
+    tuned["vehicle"] = {
+        "suspension": {
+            "lateral": {
+                "layout": "Ly1",
+                "Ky": 2.555e5,
+                "c": best["parameters"]["suspension.lateral.c"]["value"],
+            },
+            "longitudinal": {"layout": "Lx1", "Kx": kx, "csx": 4.0e3},
+        }
+    }
+
+    def rms(cfg, V, lam):
+        c = json.loads(json.dumps(cfg))
+        c["simulation"]["speed"] = V
+        c.setdefault("vehicle", {}).setdefault("contact", {})["conicity"] = lam
+        return frequency_run(c, psd=False)["rms_lateral_accel_cog"]
+
+    ratios = [
+        rms(tuned, V, lam) / rms(BASE, V, lam) for V in grid["speeds"] for lam in grid["conicities"]
+    ]
+    assert max(ratios) <= 1.1 * (1 + 1e-9), ratios
+    # minimising Kx drives the design onto the constraint boundary: at least one grid
+    # point is near its limit (else Kx could still fall)
+    assert max(ratios) > 1.05, ratios
+    # and the history shows candidates rejected for violating the grid
+    hist = (tmp_path / "history.csv").read_text()
+    assert "constraint violated" in hist or "unstable" in hist
+
+
+def test_unstable_candidates_are_infeasible_not_fatal(tmp_path):
+    job = {
+        "job": {"name": "fast", "method": "frequency", "objective": "rms"},
+        "base": {
+            **BASE,
+            "simulation": {"speed": 60.0, "duration": 20.0, "settle": 2.0},
+            "track": {"kind": "random", "seed": 1, "length": 1500.0},
+        },
+        "cma": {"popsize": 6, "sigma0": 0.3, "seed": 1, "max_evals": 30},
+        "search": [
+            {
+                "layout": "Ly1",
+                "parameters": {
+                    "longitudinal.Kx": {"min": 1.0e5, "max": 3.0e7, "unit": "N/m"},
+                    "lateral.c": {"min": 5.0e3, "max": 5.0e4, "unit": "N s/m"},
+                },
+            }
+        ],
+    }
+    s = run_job(job, tmp_path, workers=1, log=quiet, replay=False)
+    hist = (tmp_path / "history.csv").read_text()
+    assert "unstable at 60.0 m/s" in hist  # low Kx is unstable at 60 m/s: reported, skipped
+    assert s["searches"][0]["feasible"]  # stiff enough candidates exist and win
+
+
+def _summary_best(path):
+    s = json.loads((Path(path) / "summary.json").read_text())
+    return [(r["search"], r.get("objective"), r.get("parameters")) for r in s["searches"]]
+
+
+def test_same_result_with_one_and_two_workers(tmp_path):
+    job = ride_job(max_evals=36)
+    run_job(job, tmp_path / "w1", workers=1, log=quiet, replay=False)
+    run_job(job, tmp_path / "w2", workers=2, log=quiet, replay=False)
+    assert _summary_best(tmp_path / "w1") == _summary_best(tmp_path / "w2")
+    assert (tmp_path / "w1" / "history.csv").read_text() == (
+        tmp_path / "w2" / "history.csv"
+    ).read_text()
+
+
+def test_same_result_on_a_dask_cluster(tmp_path):
+    pytest.importorskip("distributed")
+    job = ride_job(max_evals=24)
+    run_job(job, tmp_path / "serial", workers=1, log=quiet, replay=False)
+    run_job(job, tmp_path / "dask", workers=2, scheduler="local", log=quiet, replay=False)
+    assert _summary_best(tmp_path / "serial") == _summary_best(tmp_path / "dask")
+
+
+def test_resume_after_kill_gives_the_same_result(tmp_path):
+    job = ride_job(max_evals=120)
+    jf = tmp_path / "job.toml"
+    jf.write_text(to_toml(job))
+    ref = tmp_path / "ref"
+    cmd = [sys.executable, "-m", "railmj.cli", "optimise", str(jf), "--workers", "1", "--no-replay"]
+    r = subprocess.run(
+        [*cmd, "--out", str(ref)], capture_output=True, text=True, cwd=ROOT, timeout=600
+    )
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "killed"
+    p = subprocess.Popen(
+        [*cmd, "--out", str(out)],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    # wait for a few generations to be checkpointed, then kill -9 mid-run
+    deadline = time.time() + 300
+    seen = 0
+    while time.time() < deadline and p.poll() is None:
+        line = p.stderr.readline()
+        if "gen" in line:
+            seen += 1
+            if seen >= 5:
+                break
+    assert p.poll() is None, "the job finished before it could be killed"
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    assert not (out / "summary.json").exists()
+    assert (out / "checkpoint.pkl").exists()
+    r = subprocess.run(
+        [*cmd, "--out", str(out), "--resume"], capture_output=True, text=True, cwd=ROOT, timeout=600
+    )
+    assert r.returncode == 0, r.stderr
+    assert "resuming" in r.stderr
+    assert _summary_best(out) == _summary_best(ref)
+
+
+@pytest.mark.parametrize(
+    "change,message",
+    [
+        (
+            lambda j: j["search"][0]["parameters"].update(
+                {"lateral.zz": {"min": 1, "max": 2, "unit": "kg"}}
+            ),
+            "layout Ly2 has no element 'zz'",
+        ),
+        (
+            lambda j: j["search"][0]["parameters"]["lateral.c"].update({"min": 5e4, "max": 1e3}),
+            "lower bound 50000 N s/m is not below upper bound 1000 N s/m",
+        ),
+        (lambda j: j["search"][0]["parameters"]["lateral.bp"].pop("unit"), "'unit' is missing"),
+        (
+            lambda j: j["search"][0]["parameters"]["lateral.bp"].update({"unit": "N/m"}),
+            "unit must be 'kg'",
+        ),
+        (lambda j: j["job"].update({"objective": "comfort"}), "unknown objective 'comfort'"),
+        (lambda j: j["job"].update({"method": "guess"}), "job.method must be one of"),
+        (lambda j: j["search"][0].update({"layout": "Ly9"}), "unknown layout 'Ly9'"),
+        (
+            lambda j: j.update(
+                {"constraints": {"grid": {"speeds": [-3.0], "conicities": [0.2], "max_ratio": 1.1}}}
+            ),
+            "constraints.grid.speeds must be positive",
+        ),
+    ],
+)
+def test_bad_job_files_are_rejected_before_evaluation(tmp_path, change, message):
+    job = json.loads(json.dumps(ride_job()))
+    change(job)
+    with pytest.raises(ConfigError) as exc:
+        load_job(job)
+    assert message in str(exc.value)
+    jf = tmp_path / "bad.toml"
+    jf.write_text(to_toml(job))
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "railmj.cli",
+            "optimise",
+            str(jf),
+            "--out",
+            str(tmp_path / "o"),
+            "--workers",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+    assert r.returncode == 2 and message in r.stderr
+    assert not (tmp_path / "o" / "history.csv").exists()
+
+
+def test_generic_network_reports_its_collapsed_layout(tmp_path):
+    search = {
+        "layout": "GN2",
+        "static": "ky",
+        "fixed": {
+            "lateral.ky": 2.555e5,
+            "lateral.k1": np.inf,
+            "lateral.k3": 0.0,
+            "lateral.k4": 0.0,
+        },
+        "parameters": {
+            "lateral.k2": {"min": 1e4, "max": 1e6, "unit": "N/m"},
+            "lateral.c": {"min": 1e3, "max": 1e5, "unit": "N s/m"},
+            "lateral.b": {"min": 10.0, "max": 2e4, "unit": "kg"},
+        },
+    }
+    s = run_job(
+        ride_job(max_evals=24, searches=[search]), tmp_path, workers=1, log=quiet, replay=False
+    )
+    assert s["searches"][0]["collapsed_layout"] == "k∥(c—b)"
