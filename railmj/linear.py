@@ -534,7 +534,7 @@ def frequency_run(cfg: Mapping, psd: bool = True) -> dict:
     """
     import time as _time
 
-    from railmj.simulate import resolve_config
+    from railmj.simulate import SUMMARY_UNITS, resolve_config
     from railmj.track import make_track
 
     t0 = _time.perf_counter()
@@ -598,13 +598,7 @@ def frequency_run(cfg: Mapping, psd: bool = True) -> dict:
         "track": cfg["track"].get("kind"),
         "least_damping_ratio": weak.damping_ratio,
         "least_damped_mode": weak.label,
-        "units": {
-            "rms_lateral_accel_cog": "m/s^2",
-            "tgamma": "N",
-            "speed": "m/s",
-            "duration": "s",
-            "wall_time": "s",
-        },
+        "units": SUMMARY_UNITS,
     }
     if psd and getattr(track, "has_psd", False):
         out["rms_lateral_accel_cog_psd"] = psd_rms(lin, track)

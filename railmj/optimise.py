@@ -17,6 +17,8 @@ method and the CMA-ES options::
     "lateral.k" = {min = 1e4, max = 1e7, unit = "N/m", log = true}
     "lateral.c" = {min = 1e3, max = 1e5, unit = "N s/m"}
     "lateral.bp" = {min = 1.0, max = 2e4, unit = "kg"}
+    # generic networks: limits = true lets a spring also be 0 or inf (the ends of its
+    # normalised range, 5 % each); the result names the layout the optimum collapsed to
     [constraints.grid]            # RMS at each (speed, conicity) <= ratio x the default's
     speeds = [11.2, 22.4, 33.5]   # m/s
     conicities = [0.1, 0.3, 0.5]
@@ -95,9 +97,20 @@ class Parameter:
     unit: str
     log: bool
     initial: float | None = None
+    limits: bool = False  # the ends of the range stand for 0 and inf (generic networks)
+
+    #: with ``limits``: normalised values below LIMIT_BAND mean 0, above 1 - LIMIT_BAND inf
+    LIMIT_BAND = 0.05
 
     def to_physical(self, u: float) -> float:
         u = min(max(float(u), 0.0), 1.0)
+        if self.limits:
+            b = self.LIMIT_BAND
+            if u < b:
+                return 0.0
+            if u > 1.0 - b:
+                return math.inf
+            u = (u - b) / (1.0 - 2.0 * b)
         if self.log:
             return float(
                 math.exp(math.log(self.min) + u * (math.log(self.max) - math.log(self.min)))
@@ -106,8 +119,12 @@ class Parameter:
 
     def to_unit(self, x: float) -> float:
         if self.log:
-            return (math.log(x) - math.log(self.min)) / (math.log(self.max) - math.log(self.min))
-        return (x - self.min) / (self.max - self.min)
+            u = (math.log(x) - math.log(self.min)) / (math.log(self.max) - math.log(self.min))
+        else:
+            u = (x - self.min) / (self.max - self.min)
+        if self.limits:
+            return self.LIMIT_BAND + u * (1.0 - 2.0 * self.LIMIT_BAND)
+        return u
 
 
 @dataclass
@@ -168,10 +185,11 @@ def _parameter(search: str, path: str, spec: Any, design: Mapping) -> Parameter:
     where = f"search {search!r}, parameter {path!r}"
     if not isinstance(spec, Mapping):
         raise ConfigError(f"{where}: expected a table {{min, max, unit}}, got {spec!r}")
-    unknown = set(spec) - {"min", "max", "unit", "log", "initial"}
+    unknown = set(spec) - {"min", "max", "unit", "log", "initial", "limits"}
     if unknown:
         raise ConfigError(
-            f"{where}: unknown keys {sorted(unknown)} (allowed: min, max, unit, log, initial)"
+            f"{where}: unknown keys {sorted(unknown)} "
+            "(allowed: min, max, unit, log, initial, limits)"
         )
     full = _expand(path)
     # the unit must be stated, and must be the element's unit where it is one
@@ -214,7 +232,13 @@ def _parameter(search: str, path: str, spec: Any, design: Mapping) -> Parameter:
     init = spec.get("initial")
     if init is not None and not lo <= float(init) <= hi:
         raise ConfigError(f"{where}: initial {init} {unit} is outside [{lo:g}, {hi:g}] {unit}")
-    return Parameter(full, lo, hi, unit, log, None if init is None else float(init))
+    limits = bool(spec.get("limits", False))
+    if limits and unit != "N/m":
+        raise ConfigError(
+            f"{where}: 'limits' (0 or inf at the ends of the range) is for "
+            f"springs [N/m], got unit {unit!r}"
+        )
+    return Parameter(full, lo, hi, unit, log, None if init is None else float(init), limits)
 
 
 def load_job(job: str | Path | Mapping) -> Job:
@@ -487,7 +511,7 @@ def evaluate(task: Mapping) -> dict:
     Returns ``objective``, ``constraints`` (list, <= 0 feasible), ``feasible``,
     ``reason`` (why infeasible), ``rms`` and the physical parameter values.
     """
-    from railmj.errors import SimulationError
+    from railmj.errors import NetworkError, SimulationError
 
     cfg = task["config"]
     kind = task["objective"]["kind"]
@@ -530,7 +554,7 @@ def evaluate(task: Mapping) -> dict:
         )
         if not all(v <= 0 for v in g):
             out["reason"] = "constraint violated"
-    except (SimulationError, ParameterError) as exc:
+    except (SimulationError, ParameterError, NetworkError) as exc:
         out.update(
             objective=PENALTY,
             constraints=[1.0] * ng,

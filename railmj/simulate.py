@@ -75,6 +75,17 @@ DEFAULT_SIMULATION = {
 }
 _UNITS = {"speed": "m/s", "duration": "s", "settle": "s", "divergence_limit": "m"}
 
+#: units of the run summary's keys (time- and frequency-domain runs alike)
+SUMMARY_UNITS = {
+    "rms_lateral_accel_cog": "m/s^2",
+    "peak_lateral_accel_cog": "m/s^2",
+    "tgamma": "N",
+    "speed": "m/s",
+    "duration": "s",
+    "wall_time": "s",
+    "timestep": "s",
+}
+
 RUN_KEYS = {
     "vehicle": {**allowed_vehicle_keys(), "file": None},
     "track": ANY,
@@ -259,14 +270,7 @@ class RunResult:
             "lateral_layout": lat["layout"],
             "longitudinal_layout": lon["layout"],
             "track": self.config["track"].get("kind"),
-            "units": {
-                "rms_lateral_accel_cog": "m/s^2",
-                "tgamma": "N",
-                "speed": "m/s",
-                "duration": "s",
-                "wall_time": "s",
-                "timestep": "s",
-            },
+            "units": SUMMARY_UNITS,
         }
 
 

@@ -4,13 +4,12 @@ The expected values come from the independent analytic 6-DOF model in tests/anal
 """
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from analytic import two_axle as ref
+from clihelp import railmj
 from scipy.optimize import linear_sum_assignment
 
 from railmj.errors import SimulationError
@@ -127,34 +126,19 @@ def test_wd_weighting_shape():
 
 
 def test_cli_modes_and_frequency_run():
-    r = subprocess.run(
-        [sys.executable, "-m", "railmj.cli", "modes", "examples/ride.toml", "--json"],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-    )
+    r = railmj("modes", "examples/ride.toml", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["stable"] and {m["label"] for m in out["modes"]} >= {
         "carbody lateral",
         "carbody yaw",
     }
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "railmj.cli",
-            "run",
-            "examples/ride.toml",
-            "--method",
-            "frequency",
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
+    r = railmj(
+        "run",
+        "examples/ride.toml",
+        "--method",
+        "frequency",
+        "--json",
     )
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
@@ -168,22 +152,13 @@ def test_cli_modes_and_frequency_run():
         "wall_time",
     ]:
         assert key in out
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "railmj.cli",
-            "run",
-            "examples/ride.toml",
-            "--method",
-            "frequency",
-            "--set",
-            "simulation.speed=70",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
+    r = railmj(
+        "run",
+        "examples/ride.toml",
+        "--method",
+        "frequency",
+        "--set",
+        "simulation.speed=70",
     )
     assert r.returncode == 1 and "unstable" in r.stderr
 

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from clihelp import railmj
 
 from railmj.config import to_toml
 from railmj.errors import ConfigError
@@ -80,21 +81,12 @@ def test_ride_study_outputs_and_ranking(tmp_path):
     ly2 = next(r for r in s["searches"] if r["search"] == "Ly2")
     assert ly2["improvement_over_first_search"] > 0.05
     # the tuned vehicle file is a runnable config that reproduces the reported RMS
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "railmj.cli",
-            "run",
-            str(tmp_path / "best_Ly2.toml"),
-            "--method",
-            "frequency",
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
+    r = railmj(
+        "run",
+        str(tmp_path / "best_Ly2.toml"),
+        "--method",
+        "frequency",
+        "--json",
     )
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["rms_lateral_accel_cog"] == pytest.approx(ly2["rms"], rel=1e-12)
@@ -239,7 +231,11 @@ def test_resume_after_kill_gives_the_same_result(tmp_path):
     assert not (out / "summary.json").exists()
     assert (out / "checkpoint.pkl").exists()
     r = subprocess.run(
-        [*cmd, "--out", str(out), "--resume"], capture_output=True, text=True, cwd=ROOT, timeout=600
+        [*cmd, "--out", str(out), "--resume"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
     )
     assert r.returncode == 0, r.stderr
     assert "resuming" in r.stderr
@@ -283,22 +279,13 @@ def test_bad_job_files_are_rejected_before_evaluation(tmp_path, change, message)
     assert message in str(exc.value)
     jf = tmp_path / "bad.toml"
     jf.write_text(to_toml(job))
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "railmj.cli",
-            "optimise",
-            str(jf),
-            "--out",
-            str(tmp_path / "o"),
-            "--workers",
-            "1",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
+    r = railmj(
+        "optimise",
+        str(jf),
+        "--out",
+        str(tmp_path / "o"),
+        "--workers",
+        "1",
     )
     assert r.returncode == 2 and message in r.stderr
     assert not (tmp_path / "o" / "history.csv").exists()
@@ -324,3 +311,38 @@ def test_generic_network_reports_its_collapsed_layout(tmp_path):
         ride_job(max_evals=24, searches=[search]), tmp_path, workers=1, log=quiet, replay=False
     )
     assert s["searches"][0]["collapsed_layout"] == "k∥(c—b)"
+
+
+def test_generic_network_springs_may_go_to_zero_or_infinity(tmp_path):
+    """Structure-immittance search: GN1's springs take a value, 0 or inf; the result says
+    which layout the optimum is, and every candidate's admittance is well defined."""
+    spring = {"min": 1e4, "max": 1e7, "unit": "N/m", "limits": True}
+    search = {
+        "layout": "GN1",
+        "static": "ky",
+        "fixed": {"lateral.ky": 2.555e5},
+        "parameters": {
+            "lateral.k1": spring,
+            "lateral.k2": spring,
+            "lateral.k3": spring,
+            "lateral.k4": spring,
+            "lateral.c": {"min": 1e3, "max": 1e5, "unit": "N s/m"},
+            "lateral.b": {"min": 10.0, "max": 2e4, "unit": "kg"},
+        },
+    }
+    s = run_job(
+        ride_job(max_evals=48, searches=[search]), tmp_path, workers=1, log=quiet, replay=False
+    )
+    best = s["searches"][0]
+    assert best["feasible"] and isinstance(best["collapsed_layout"], str)
+    values = [best["parameters"][f"suspension.lateral.k{i}"]["value"] for i in range(1, 5)]
+    assert all(v == 0.0 or v == np.inf or 1e4 <= v <= 1e7 for v in values)
+    hist = (tmp_path / "history.csv").read_text()
+    assert "inf" in hist or ",0.0," in hist  # the limits were visited
+
+
+def test_limits_only_for_springs():
+    job = json.loads(json.dumps(ride_job()))
+    job["search"][0]["parameters"]["lateral.c"]["limits"] = True
+    with pytest.raises(ConfigError, match="'limits'.*springs"):
+        load_job(job)

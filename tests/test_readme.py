@@ -1,9 +1,9 @@
 """The README's two commands are the ones .ci/run executes, and the CLI answers."""
 
 import re
-import subprocess
-import sys
 from pathlib import Path
+
+from clihelp import railmj as _railmj
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -20,16 +20,6 @@ def test_readme_has_two_commands_and_ci_runs_them():
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     for cmd in cmds:
         assert cmd.strip() in [line.strip() for line in ci], f"{cmd!r} not in .ci/run"
-
-
-def _railmj(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "railmj.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=600,
-    )
 
 
 def test_cli_version_and_help():

@@ -1,11 +1,10 @@
 """Tier E: ``railmj run`` end to end on small inputs, including bad inputs."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from clihelp import railmj
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = [
@@ -16,16 +15,6 @@ SHORT = [
     "--set",
     "track.length=300",
 ]
-
-
-def railmj(*args, cwd=ROOT):
-    return subprocess.run(
-        [sys.executable, "-m", "railmj.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=600,
-    )
 
 
 def test_run_json_keys(tmp_path):

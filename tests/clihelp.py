@@ -1,0 +1,17 @@
+"""Run the ``railmj`` command line in a subprocess, from the repository root."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def railmj(*args, cwd=ROOT, timeout=600):
+    return subprocess.run(
+        [sys.executable, "-m", "railmj.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=timeout,
+    )
