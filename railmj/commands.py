@@ -164,6 +164,7 @@ def register(sub) -> None:
     r.set_defaults(func=_cmd_run)
     register_linear(sub)
     register_optimise(sub)
+    register_sweep(sub)
 
 
 def _vehicle_from_args(args):
@@ -341,3 +342,106 @@ def register_optimise(sub) -> None:
     )
     o.add_argument("--json", action="store_true", help="print the summary as JSON")
     o.set_defaults(func=_cmd_optimise)
+
+
+def _parse_speeds(text: str) -> list[float]:
+    """``"5:35:2.5"`` (start:stop:step, stop included) or ``"11.2,22.4,33.5"`` [m/s]."""
+    try:
+        if ":" in text:
+            a, b, c = (float(x) for x in text.split(":"))
+            if c <= 0 or b < a:
+                raise ValueError
+            n = int(round((b - a) / c))
+            return [a + i * c for i in range(n + 1)]
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ConfigError(
+            f"--speeds must be start:stop:step or a comma list of speeds [m/s], got {text!r}"
+        ) from None
+
+
+def _cmd_sweep(args) -> int:
+    """Speed assessment: the same stretch of track at each speed, parameters fixed."""
+    import copy
+
+    from railmj.errors import SimulationError
+    from railmj.linear import frequency_run, least_damped, linearise, vehicle_at
+    from railmj.simulate import resolve_config, simulate
+
+    base = _load_run_config(args)
+    cfg0 = resolve_config(base)
+    sim0 = cfg0["simulation"]
+    distance = float(sim0["duration"]) * float(sim0["speed"])
+    settle_distance = float(sim0["settle"]) * float(sim0["speed"])
+    rows = []
+    for V in _parse_speeds(args.speeds):
+        if V <= 0:
+            raise ConfigError(f"--speeds must be > 0 m/s, got {V}")
+        cfg = copy.deepcopy(base)
+        sim = cfg.setdefault("simulation", {})
+        sim.update(speed=V, duration=distance / V, settle=settle_distance / V, metrics_window=[])
+        lin = linearise(vehicle_at({**cfg0["vehicle"], "_dir": cfg0["_vehicle_dir"]}, V))
+        weak = least_damped(lin.modes())
+        row = {
+            "speed": V,
+            "least_damping_ratio": weak.damping_ratio,
+            "least_damped_mode": weak.label,
+        }
+        try:
+            s = (
+                frequency_run(cfg, psd=False)
+                if args.method == "frequency"
+                else simulate(cfg).summary()
+            )
+            row.update(
+                rms_lateral_accel_cog=s["rms_lateral_accel_cog"],
+                tgamma_mean=s["tgamma_mean"],
+                stable=True,
+            )
+        except SimulationError as exc:
+            row.update(
+                rms_lateral_accel_cog=None,
+                tgamma_mean=None,
+                stable=False,
+                reason=str(exc).split(";")[0],
+            )
+        rows.append(row)
+    out = {
+        "method": args.method,
+        "distance": distance,
+        "rows": rows,
+        "units": {
+            "speed": "m/s",
+            "rms_lateral_accel_cog": "m/s^2",
+            "tgamma_mean": "N",
+            "distance": "m",
+        },
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"railmj sweep ({args.method}): {distance:.0f} m of track at each speed")
+    print(f"  {'V [m/s]':>8} {'RMS [m/s^2]':>12} {'T-gamma [N]':>12} {'least zeta':>11}  mode")
+    for r in rows:
+        if r["stable"]:
+            print(
+                f"  {r['speed']:8.2f} {r['rms_lateral_accel_cog']:12.5f} "
+                f"{r['tgamma_mean']:12.4f} {r['least_damping_ratio']:11.4f}  "
+                f"{r['least_damped_mode']}"
+            )
+        else:
+            print(
+                f"  {r['speed']:8.2f} {'unstable':>12} {'':>12} "
+                f"{r['least_damping_ratio']:11.4f}  {r['least_damped_mode']}"
+            )
+    return 0
+
+
+def register_sweep(sub) -> None:
+    p = sub.add_parser("sweep", help="speed assessment: ride and stability against speed")
+    p.add_argument("config", nargs="?", help="run config (.toml), e.g. a tuned best_*.toml")
+    p.add_argument("--speeds", default="5:35:2.5", help="start:stop:step or list [m/s]")
+    p.add_argument("--method", choices=["frequency", "time"], default="frequency")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_cmd_sweep)

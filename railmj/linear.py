@@ -571,6 +571,13 @@ def frequency_run(cfg: Mapping, psd: bool = True) -> dict:
     win = sim["metrics_window"] or [sim["settle"], t_end]
     # the response is a function of the front wheelset's position s0 + lwx + V t
     sf0 = s0 + veh.station[0]
+    s_hi = sf0 + V * t_end
+    lo, hi = getattr(track, "s_range", None) or (-np.inf, np.inf)
+    if s_hi > hi + 1e-9 or s0 + veh.station[-1] < lo - 1e-9:
+        raise ParameterError(
+            f"the run needs the track up to s = {s_hi:.1f} m, but the track covers "
+            f"{lo:.1f} .. {hi:.1f} m: shorten simulation.duration or lengthen track.length"
+        )
     mask = (s_grid >= sf0 + V * win[0]) & (s_grid <= sf0 + V * win[1])
     if mask.sum() < 10:
         raise ParameterError(f"the metrics window {win} s covers too little of the track")

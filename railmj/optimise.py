@@ -264,8 +264,13 @@ def load_job(job: str | Path | Mapping) -> Job:
     method = head.get("method", "frequency")
     if method not in METHODS:
         raise ConfigError(f"job.method must be one of {list(METHODS)}, got {method!r}")
-    objective = src.get("objective", {})
+    objective = dict(src.get("objective", {}))
     if isinstance(head.get("objective"), str):
+        if "kind" in objective and objective["kind"] != head["objective"]:
+            raise ConfigError(
+                f"job.objective = {head['objective']!r} contradicts objective.kind = "
+                f"{objective['kind']!r}: give the objective once"
+            )
         objective = {**objective, "kind": head["objective"]}
     kind = objective.get("kind", "rms")
     if kind not in OBJECTIVES:
@@ -676,8 +681,15 @@ def _progress(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _checkpoint(out: Path, states: list[SearchState], reference: dict) -> None:
-    blob = pickle.dumps({"states": states, "reference": reference, "version": 1})
+def _job_digest(job: Job) -> str:
+    import hashlib
+
+    text = json.dumps(job.resolved(), sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _checkpoint(out: Path, states: list[SearchState], reference: dict, digest: str) -> None:
+    blob = pickle.dumps({"states": states, "reference": reference, "version": 1, "job": digest})
     atomic_write(out / "checkpoint.pkl", lambda p: p.write_bytes(blob))
 
 
@@ -792,11 +804,17 @@ def run_job(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     ck = out / "checkpoint.pkl"
+    digest = _job_digest(job)
     t0 = time.perf_counter()
     executor = make_executor(workers, scheduler)
     try:
         if resume and ck.is_file():
             data = pickle.loads(ck.read_bytes())
+            if data.get("job") != digest:
+                raise ConfigError(
+                    f"{ck} was written by a different job (the job file changed since): "
+                    "start afresh in a new --out folder, or restore the original job file"
+                )
             states, reference = data["states"], data["reference"]
             log(f"resuming from {ck} ({sum(s.evaluations for s in states if s)} evaluations)")
         else:
@@ -811,10 +829,10 @@ def run_job(
 
             def save(st, si=si):
                 states[si] = st
-                _checkpoint(out, states, reference)
+                _checkpoint(out, states, reference, digest)
 
             states[si] = run_search(job, si, states[si], executor, reference, save, log)
-            _checkpoint(out, states, reference)
+            _checkpoint(out, states, reference, digest)
     finally:
         executor.close()
     wall = time.perf_counter() - t0

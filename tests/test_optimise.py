@@ -346,3 +346,50 @@ def test_limits_only_for_springs():
     job["search"][0]["parameters"]["lateral.c"]["limits"] = True
     with pytest.raises(ConfigError, match="'limits'.*springs"):
         load_job(job)
+
+
+def test_two_track_objective_is_one_for_the_reference_vehicle():
+    """P = mean_j(J_j / J_j,ref): the base vehicle itself scores exactly 1."""
+    from railmj.optimise import evaluate
+
+    tracks = [
+        {"kind": "random", "seed": 1, "length": 1500.0},
+        {"kind": "erri-low", "seed": 2, "length": 1500.0, "channels": ["lateral"]},
+    ]
+    spec = {**ride_job(), "objective": {"kind": "P", "tracks": tracks}}
+    spec["job"] = {"name": "P", "method": "frequency"}
+    job = load_job(spec)
+    from railmj.optimise import _reference
+
+    ref = _reference(job, None)
+    task = {
+        "config": BASE,
+        "x": [],
+        "objective": job.objective,
+        "method": "frequency",
+        "constraints": {},
+        "reference": ref,
+        "n_constraints": 0,
+    }
+    assert evaluate(task)["objective"] == pytest.approx(1.0, rel=1e-12)
+    softer = json.loads(json.dumps(BASE))
+    softer["vehicle"] = {"suspension": {"lateral": {"layout": "Ly1", "Ky": 2.555e5, "c": 3e3}}}
+    assert evaluate({**task, "config": softer})["objective"] != pytest.approx(1.0, rel=1e-3)
+
+
+def test_resume_refuses_a_changed_job(tmp_path):
+    job = ride_job(max_evals=12)
+    run_job(job, tmp_path, workers=1, log=quiet, replay=False)
+    changed = ride_job(max_evals=24)
+    with pytest.raises(ConfigError, match="different job"):
+        run_job(changed, tmp_path, workers=1, log=quiet, replay=False, resume=True)
+
+
+def test_sweep_cli():
+    r = railmj("sweep", "examples/ride.toml", "--speeds", "20,40,70", "--json")
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(r.stdout)["rows"]
+    assert [x["stable"] for x in rows] == [True, True, False]
+    assert rows[0]["rms_lateral_accel_cog"] < rows[1]["rms_lateral_accel_cog"]
+    r = railmj("sweep", "examples/ride.toml", "--speeds", "5:1:1")
+    assert r.returncode == 2 and "--speeds" in r.stderr
