@@ -37,11 +37,17 @@ def _load_run_config(args) -> dict:
 
 
 def _print_summary(summary: dict, out=sys.stdout) -> None:
+    if summary["steps"]:
+        how = (
+            f"{summary['steps']} steps of {summary['timestep'] * 1e3:.3f} ms, "
+            f"{summary['integrator']}"
+        )
+    else:
+        how = "linear, frequency domain"
     print(
         f"railmj run: {summary['lateral_layout']} / {summary['longitudinal_layout']} on "
         f"'{summary['track']}' at {summary['speed']:.2f} m/s, {summary['duration']:.2f} s "
-        f"({summary['steps']} steps of {summary['timestep'] * 1e3:.3f} ms, "
-        f"{summary['integrator']}, {summary['wall_time']:.1f} s wall)",
+        f"({how}, {summary['wall_time']:.2f} s wall)",
         file=out,
     )
     print(

@@ -22,7 +22,9 @@ creepages and creep forces (``xi_x_fl`` ... ``Fy_rr``).
 
 from __future__ import annotations
 
+import copy
 import math
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -31,7 +33,7 @@ import numpy as np
 import scipy.fft as sp_fft
 
 from railmj.callbacks import control_callback
-from railmj.errors import ParameterError, SimulationError, check_positive
+from railmj.errors import ParameterError, RailmjError, SimulationError, check_positive
 from railmj.vehicle.two_axle import WHEEL_NAMES, TwoAxleVehicle
 
 __all__ = [
@@ -205,9 +207,59 @@ def _label(part: Mapping[str, float], mag: float) -> str:
     return f"{body} {kind}"
 
 
-def vehicle_at(params: Mapping, speed: float) -> TwoAxleVehicle:
-    """The compiled vehicle at ``speed`` (the time step does not enter the Jacobian)."""
-    return TwoAxleVehicle(params, speed, 1e-3, "rk4")
+def vehicle_at(params: Mapping, speed: float, reuse: bool = True) -> TwoAxleVehicle:
+    """The compiled vehicle at ``speed`` (the time step does not enter the Jacobian).
+
+    With ``reuse``, a vehicle compiled earlier in this process with the same parameters
+    apart from the suspension element values (and the same simplified network
+    topologies) is updated in place — element values through the compiled model's
+    fields, speed through the wheel–rail model — instead of being rebuilt: what an
+    optimiser evaluating many candidates of one layout wants. ``tests/test_fast_paths``
+    checks that a reused vehicle linearises exactly as a fresh build.
+    """
+    if not reuse:
+        return TwoAxleVehicle(copy.deepcopy(dict(params)), speed, 1e-3, "rk4")
+    key, values = _reuse_key(params)
+    cache = _cache()
+    veh = cache.get(key)
+    if veh is not None:
+        try:
+            for side, vals in values.items():
+                veh.set_suspension(side, **vals)
+            veh.set_speed(speed)
+            return veh
+        except RailmjError:
+            cache.pop(key, None)
+    veh = TwoAxleVehicle(copy.deepcopy(dict(params)), speed, 1e-3, "rk4")
+    if len(cache) >= 4:
+        cache.pop(next(iter(cache)))
+    cache[key] = veh
+    return veh
+
+
+_LOCAL = threading.local()  # one cache per thread: a vehicle is mutated when reused
+
+
+def _cache() -> dict:
+    if not hasattr(_LOCAL, "vehicles"):
+        _LOCAL.vehicles = {}
+    return _LOCAL.vehicles
+
+
+def _reuse_key(params: Mapping) -> tuple[str, dict]:
+    """(cache key, element values per side): the key holds everything but the values."""
+    import json
+
+    from railmj.layouts import layout as make_layout
+
+    rest = {k: v for k, v in params.items() if k != "suspension"}
+    sig, values = {}, {}
+    for side, sus in params["suspension"].items():
+        vals = {k: float(v) for k, v in sus.items() if k != "layout"}
+        net = make_layout(sus["layout"], **vals)
+        sig[side] = [sus["layout"], repr(net.signature()), sorted(vals)]
+        values[side] = vals
+    return json.dumps([rest, sig], sort_keys=True, default=repr), values
 
 
 def _linear_callback(veh: TwoAxleVehicle, u: np.ndarray) -> Callable:

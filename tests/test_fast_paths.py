@@ -35,3 +35,27 @@ def test_plain_float_callback_equals_numpy_path(track, lateral):
     fast, ref = simulate(cfg, fast=True), simulate(cfg, fast=False)
     for name in ("accel", "y", "psi", "yc", "psic", "tgamma"):
         np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
+
+
+def test_reused_vehicle_linearises_exactly_as_a_fresh_build():
+    """vehicle_at(reuse=True) updates a compiled vehicle in place (element values through
+    the model's fields, speed through the wheel-rail model): same matrices bit for bit."""
+    from railmj.linear import linearise, vehicle_at
+    from railmj.vehicle.two_axle import load_vehicle_params
+
+    def params(k, c, b, bp):
+        return load_vehicle_params(
+            None,
+            {
+                "suspension": {
+                    "lateral": {"layout": "Ly6", "Ky": 2.555e5, "k": k, "c": c, "b": b, "bp": bp}
+                }
+            },
+        )
+
+    vehicle_at(params(4e5, 2e4, 2000.0, 300.0), 25.0)  # compiled and cached
+    p = params(6e5, 3.1e4, 4100.0, 770.0)
+    reused = linearise(vehicle_at(p, 31.0))
+    fresh = linearise(vehicle_at(p, 31.0, reuse=False))
+    for name in ("A", "B", "C", "D"):
+        np.testing.assert_array_equal(getattr(reused, name), getattr(fresh, name), err_msg=name)

@@ -393,3 +393,29 @@ def test_sweep_cli():
     assert rows[0]["rms_lateral_accel_cog"] < rows[1]["rms_lateral_accel_cog"]
     r = railmj("sweep", "examples/ride.toml", "--speeds", "5:1:1")
     assert r.returncode == 2 and "--speeds" in r.stderr
+
+
+def test_time_domain_method_agrees_with_frequency_domain():
+    """The job's 'time' method evaluates candidates by simulation; on the same candidate
+    it agrees with the 'frequency' method (the two-axle model is linear) within 2 %."""
+    from railmj.optimise import evaluate
+
+    cfg = {
+        "track": {"kind": "random", "seed": 1, "length": 1200.0},
+        "simulation": {"speed": 31.0, "duration": 35.0, "settle": 25.0},
+        "vehicle": {
+            "suspension": {"lateral": {"layout": "Ly2", "Ky": 2.555e5, "c": 1.2e4, "bp": 450.0}}
+        },
+    }
+    task = {
+        "config": cfg,
+        "x": [],
+        "objective": {"kind": "rms"},
+        "constraints": {},
+        "reference": {},
+        "n_constraints": 0,
+    }
+    t = evaluate({**task, "method": "time"})
+    f = evaluate({**task, "method": "frequency"})
+    assert t["feasible"] and f["feasible"]
+    assert t["objective"] == pytest.approx(f["objective"], rel=0.02)

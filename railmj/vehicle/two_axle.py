@@ -398,11 +398,22 @@ class TwoAxleVehicle:
     # -- network values ----------------------------------------------------------
 
     def set_suspension(self, side: str, **values: float) -> None:
-        """Change the lateral or longitudinal network values in the compiled model."""
+        """Change the lateral or longitudinal network values in the compiled model
+        (no rebuild; raises NetworkError if the change alters the network's topology)."""
         prefix = {"lateral": "ly", "longitudinal": "lx"}[side]
         for n in self.networks:
             if n.name.startswith(prefix):
                 n.set_values(**values)
+        attr = f"{side}_network"
+        setattr(self, attr, getattr(self, attr).with_values(**values))
+        self.params["suspension"][side].update(values)
+
+    def set_speed(self, speed: float) -> None:
+        """Change the forward speed [m/s]: only the wheel-rail model depends on it."""
+        from dataclasses import replace
+
+        self.speed = check_positive("speed", speed, "m/s")
+        self.wheelrail = replace(self.wheelrail, speed=self.speed)
 
     def creep_time_constant(self) -> float:
         """Fastest creep decay rate [1/s] (lateral or yaw creep damping over inertia)."""
