@@ -171,6 +171,7 @@ def register(sub) -> None:
     register_linear(sub)
     register_optimise(sub)
     register_sweep(sub)
+    register_export(sub)
 
 
 def _vehicle_from_args(args):
@@ -451,3 +452,34 @@ def register_sweep(sub) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_cmd_sweep)
+
+
+def _cmd_export_model(args) -> int:
+    """Write the realised MJCF of a run config's vehicle (networks included)."""
+    from railmj.results import atomic_write
+    from railmj.simulate import prepare_run
+
+    pr = prepare_run(_load_run_config(args))
+    xml = pr.vehicle.spec.to_xml()
+    note = (
+        "<!-- Exported by railmj: the vehicle of a run config with its suspension networks "
+        "realised (tendons, flywheels, spring-damper actuators). For inspection "
+        "(railmj check-model, python -m mujoco.viewer): the wheel-rail forces and the "
+        "per-stage controls of the spring-damper actuators are applied by railmj's "
+        "callback, so outside railmj the wheelsets are free and each spring-damper pair "
+        "acts as its spring alone. -->\n"
+    )
+    out = Path(args.out)
+    atomic_write(out, lambda p: p.write_text(note + xml))
+    m = pr.vehicle.model
+    print(f"wrote {out}: {m.nbody} bodies, {m.njnt} joints, {m.ntendon} tendons, "
+          f"{m.nu} actuators, {m.neq} equality constraints")
+    return 0
+
+
+def register_export(sub) -> None:
+    p = sub.add_parser("export-model", help="write the realised MJCF of a config's vehicle")
+    p.add_argument("config", nargs="?", help="run config (.toml); omitted: defaults")
+    p.add_argument("--out", required=True, metavar="FILE.xml", help="MJCF file to write")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
+    p.set_defaults(func=_cmd_export_model)

@@ -186,6 +186,15 @@ def auto_node_masses(
     return out
 
 
+def _set_inertial(body, mass: float, inertia) -> None:
+    """Explicit inertial of a spec body (so that ``spec.to_xml()`` writes it too)."""
+    body.mass = mass
+    body.inertia = inertia
+    body.ipos = [0.0, 0.0, 0.0]
+    body.iquat = [1.0, 0.0, 0.0, 0.0]
+    body.explicitinertial = True
+
+
 def _terminal_coefs(terminal: Terminal, what: str) -> dict[str, float]:
     if terminal is None:
         return {}
@@ -317,7 +326,8 @@ def add_network(
 
     def add_flywheel(fname: str, e) -> None:
         J = e.value(network.values) * r * r
-        body = spec.worldbody.add_body(name=fname, pos=pos, mass=1e-3, inertia=[J, J, J])
+        body = spec.worldbody.add_body(name=fname, pos=pos)
+        _set_inertial(body, 1e-3, [J, J, J])
         body.add_joint(name=f"{fname}/theta", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
         body.add_geom(
             name=f"{fname}/geom",
@@ -346,9 +356,8 @@ def add_network(
             node_coord.append((f"{fname}/theta", r))
         else:
             bname = f"{name}/node{i}"
-            body = spec.worldbody.add_body(
-                name=bname, pos=pos, mass=masses[i], inertia=[masses[i]] * 3
-            )
+            body = spec.worldbody.add_body(name=bname, pos=pos)
+            _set_inertial(body, masses[i], [masses[i]] * 3)
             body.add_joint(name=f"{bname}/z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
             h.node_bodies.append(bname)
             h.node_index.append(i)
