@@ -15,3 +15,15 @@ def railmj(*args, cwd=ROOT, timeout=600):
         cwd=cwd,
         timeout=timeout,
     )
+
+
+#: keys every run summary must carry (issue 3), for time- and frequency-domain runs
+REQUIRED_JSON_KEYS = (
+    "rms_lateral_accel_cog",
+    "tgamma_mean",
+    "tgamma_per_wheel",
+    "speed",
+    "duration",
+    "steps",
+    "wall_time",
+)

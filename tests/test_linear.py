@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from analytic import two_axle as ref
-from clihelp import railmj
+from clihelp import REQUIRED_JSON_KEYS, railmj
 from scipy.optimize import linear_sum_assignment
 
 from railmj.errors import SimulationError
@@ -142,16 +142,8 @@ def test_cli_modes_and_frequency_run():
     )
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    for key in [
-        "rms_lateral_accel_cog",
-        "tgamma_mean",
-        "tgamma_per_wheel",
-        "speed",
-        "duration",
-        "steps",
-        "wall_time",
-    ]:
-        assert key in out
+    for key in REQUIRED_JSON_KEYS:
+        assert key in out, key
     r = railmj(
         "run",
         "examples/ride.toml",

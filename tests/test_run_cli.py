@@ -4,7 +4,7 @@ import json
 from pathlib import Path
 
 import pytest
-from clihelp import railmj
+from clihelp import REQUIRED_JSON_KEYS, railmj
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = [
@@ -21,16 +21,8 @@ def test_run_json_keys(tmp_path):
     r = railmj("run", "examples/ride.toml", *SHORT, "--json", "--out", str(tmp_path / "o"))
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    for key in [
-        "rms_lateral_accel_cog",
-        "tgamma_mean",
-        "tgamma_per_wheel",
-        "speed",
-        "duration",
-        "steps",
-        "wall_time",
-    ]:
-        assert key in out
+    for key in REQUIRED_JSON_KEYS:
+        assert key in out, key
     assert out["speed"] == 31.0 and out["steps"] > 0
     assert set(out["tgamma_per_wheel"]) == {"front_left", "front_right", "rear_left", "rear_right"}
     for f in ["summary.json", "timeseries.npz", "config.toml"]:
