@@ -472,8 +472,10 @@ def _cmd_export_model(args) -> int:
     out = Path(args.out)
     atomic_write(out, lambda p: p.write_text(note + xml))
     m = pr.vehicle.model
-    print(f"wrote {out}: {m.nbody} bodies, {m.njnt} joints, {m.ntendon} tendons, "
-          f"{m.nu} actuators, {m.neq} equality constraints")
+    print(
+        f"wrote {out}: {m.nbody} bodies, {m.njnt} joints, {m.ntendon} tendons, "
+        f"{m.nu} actuators, {m.neq} equality constraints"
+    )
     return 0
 
 

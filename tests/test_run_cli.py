@@ -100,3 +100,29 @@ def test_diverging_run_is_reported_and_writes_nothing(tmp_path):
         "y1" in r.stderr or "psi" in r.stderr or "y2" in r.stderr or "yc" in r.stderr
     )
     assert not (out / "summary.json").exists()
+
+
+def test_kink_example_excites_the_vehicle():
+    """The kink of examples/kink.toml (a sum of a curve and a kink) is what shakes the
+    carbody in the steady curve: without it the window is nearly quiet."""
+    from railmj.config import load_toml
+    from railmj.simulate import simulate
+
+    cfg = load_toml(ROOT / "examples" / "kink.toml")
+    with_kink = simulate(cfg).summary()
+    cfg["track"]["tracks"] = cfg["track"]["tracks"][:1]
+    without = simulate(cfg).summary()
+    assert with_kink["peak_lateral_accel_cog"] > 5 * without["peak_lateral_accel_cog"]
+    # the steady-curve T-gamma is the same curve's either way (within the kink's effect)
+    assert without["tgamma_mean"] > 1.0
+
+
+def test_measured_example_time_and_frequency_agree():
+    """examples/measured.toml: a CSV record, run in the time domain and through its FFT."""
+    t = json.loads(railmj("run", "examples/measured.toml", "--json").stdout)
+    f = json.loads(
+        railmj("run", "examples/measured.toml", "--json", "--method", "frequency").stdout
+    )
+    # the time-domain run starts from rest; after the 10 s settle what is left of the
+    # start-up transient and the record's periodic wrap-around are well under 2 %
+    assert f["rms_lateral_accel_cog"] == pytest.approx(t["rms_lateral_accel_cog"], rel=0.02)

@@ -31,7 +31,6 @@ from __future__ import annotations
 import csv
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -194,17 +193,10 @@ def write_measured_csv(path: str | os.PathLike[str], s: np.ndarray, sample: Trac
     lines = ["s," + ",".join(COLUMNS[ch] for ch in CHANNELS)]
     for i in range(s.size):
         lines.append(",".join([repr(float(s[i]))] + [_si_to_milli(float(c[i])) for c in cols]))
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write("\n".join(lines) + "\n")
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from railmj.results import atomic_write
+
+    text = "\n".join(lines) + "\n"
+    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8", newline=""))
 
 
 class MeasuredTrack(GridTrack):
