@@ -586,7 +586,7 @@ def frequency_run(cfg: Mapping, psd: bool = True) -> dict:
     """
     import time as _time
 
-    from railmj.simulate import SUMMARY_UNITS, resolve_config
+    from railmj.simulate import SUMMARY_UNITS, rcf_per_wheel, resolve_config
     from railmj.track import make_track
 
     t0 = _time.perf_counter()
@@ -643,6 +643,7 @@ def frequency_run(cfg: Mapping, psd: bool = True) -> dict:
         "rms_lateral_accel_cog": float(np.sqrt(np.mean(acc**2))),
         "tgamma_mean": float(tg_mean.mean()),
         "tgamma_per_wheel": {w: float(v) for w, v in zip(WHEEL_NAMES, tg_mean, strict=True)},
+        "rcf_damage_per_wheel": rcf_per_wheel(tg),
         "peak_lateral_accel_cog": float(np.max(np.abs(acc))),
         "speed": V,
         "duration": t_end,

@@ -80,6 +80,7 @@ SUMMARY_UNITS = {
     "rms_lateral_accel_cog": "m/s^2",
     "peak_lateral_accel_cog": "m/s^2",
     "tgamma": "N",
+    "rcf_damage": "- (per axle passage)",
     "speed": "m/s",
     "duration": "s",
     "wall_time": "s",
@@ -258,6 +259,7 @@ class RunResult:
             "rms_lateral_accel_cog": self.rms_lateral_accel(),
             "tgamma_mean": float(tg.mean()),
             "tgamma_per_wheel": {n: float(v) for n, v in zip(WHEEL_NAMES, tg, strict=True)},
+            "rcf_damage_per_wheel": rcf_per_wheel(self.tgamma[self._mask()]),
             "peak_lateral_accel_cog": float(np.max(np.abs(self.accel[self._mask()]))),
             "speed": float(sim["speed"]),
             "duration": float(self.time[-1]),
@@ -272,6 +274,15 @@ class RunResult:
             "track": self.config["track"].get("kind"),
             "units": SUMMARY_UNITS,
         }
+
+
+def rcf_per_wheel(tgamma: np.ndarray) -> dict[str, float]:
+    """Mean RCF damage per axle passage of each wheel (WLRM-type function of Tγ,
+    railmj.contact.rcf_damage) over samples ``tgamma`` (n, 4) [N]."""
+    from railmj.contact import rcf_damage
+
+    d = np.asarray(rcf_damage(tgamma)).mean(axis=0)
+    return {n: float(v) for n, v in zip(WHEEL_NAMES, d, strict=True)}
 
 
 def resolve_config(config: Mapping) -> dict:

@@ -230,3 +230,33 @@ def test_johnson_vermeulen_is_linear_at_small_creep_and_saturates():
     assert F.max() <= mu * N * (1 + 1e-9)
     lin_tight = simulate({**tight, "vehicle": {}})
     assert np.hypot(lin_tight.creep_fx, lin_tight.creep_fy).max() > mu * N
+
+
+def test_rcf_damage_in_a_tight_curve():
+    """RCF damage per axle passage (wheel-rail.md, WLRM type) from the steady T-gamma."""
+    cfg = {
+        "track": {
+            "kind": "curve",
+            "radius": 300.0,
+            "cant": 0.1,
+            "speed": 20.0,
+            "times": [1, 1, 12, 1],
+        },
+        "simulation": {"speed": 20.0, "duration": 13.0, "settle": 1.0, "metrics_window": [11, 13]},
+        "vehicle": {"suspension": {"longitudinal": {"layout": "Lx1", "Kx": 2.0e6, "csx": 4.0e3}}},
+    }
+    s = simulate(cfg).summary()
+
+    def wlrm(tg):  # typed from shared/reference/wheel-rail.md
+        if tg < 20:
+            return 0.0
+        if tg <= 65:
+            return 2.22e-7 * tg - 4.44e-6
+        if tg <= 175:
+            return max(-9.09e-8 * tg + 1.59e-5, 0.0)
+        return 0.0
+
+    front = s["tgamma_per_wheel"]["front_left"]
+    assert 20 < front < 175, front  # the case is chosen to damage the rail
+    # steady curve: T-gamma is constant over the window, so mean(damage) = damage(mean)
+    assert s["rcf_damage_per_wheel"]["front_left"] == pytest.approx(wlrm(front), rel=1e-6)
