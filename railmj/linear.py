@@ -635,12 +635,15 @@ def frequency_run(cfg: Mapping, psd: bool = True) -> dict:
         raise ParameterError(f"the metrics window {win} s covers too little of the track")
     series = series[mask]
     acc = series[:, 0]
+    _, weighted = realisation_response(lin, track, ["accel_cog"], weighting=True)
+    acc_wd = weighted[mask, 0]
     xi_x, xi_y, Fx, Fy = (series[:, 1 + 4 * i : 5 + 4 * i] for i in range(4))
     dt = float(s_grid[1] - s_grid[0]) / V
     tg = np.abs(Fx * xi_x) + np.abs(Fy * xi_y)
     tg_mean = tg.mean(axis=0)
     out = {
         "rms_lateral_accel_cog": float(np.sqrt(np.mean(acc**2))),
+        "rms_lateral_accel_cog_wd": float(np.sqrt(np.mean(acc_wd**2))),
         "tgamma_mean": float(tg_mean.mean()),
         "tgamma_per_wheel": {w: float(v) for w, v in zip(WHEEL_NAMES, tg_mean, strict=True)},
         "rcf_damage_per_wheel": rcf_per_wheel(tg),

@@ -78,6 +78,7 @@ _UNITS = {"speed": "m/s", "duration": "s", "settle": "s", "divergence_limit": "m
 #: units of the run summary's keys (time- and frequency-domain runs alike)
 SUMMARY_UNITS = {
     "rms_lateral_accel_cog": "m/s^2",
+    "rms_lateral_accel_cog_wd": "m/s^2 (EN 12299 Wd-weighted)",
     "peak_lateral_accel_cog": "m/s^2",
     "tgamma": "N",
     "rcf_damage": "- (per axle passage)",
@@ -245,6 +246,21 @@ class RunResult:
             mask = (self.time >= window[0]) & (self.time <= window[1])
         return float(np.sqrt(np.mean(self.accel[mask] ** 2)))
 
+    def rms_lateral_accel_wd(self) -> float:
+        """EN 12299 Wd-weighted RMS lateral carbody acceleration [m/s²] over the window.
+
+        The weighting is applied in the frequency domain (|Wd| on the FFT of the window,
+        zero phase); RMS of a weighted signal does not depend on the filter's phase.
+        """
+        from railmj.linear import en12299_wd
+
+        a = self.accel[self._mask()]
+        dt = float(self.time[1] - self.time[0])
+        A = np.fft.rfft(a - a.mean())
+        f = np.fft.rfftfreq(a.size, dt)
+        aw = np.fft.irfft(A * en12299_wd(f), a.size)
+        return float(np.sqrt(np.mean(aw**2)))
+
     def tgamma_per_wheel(self) -> np.ndarray:
         """Mean Tγ of each wheel over the metrics window [N], (4,)."""
         return self.tgamma[self._mask()].mean(axis=0)
@@ -257,6 +273,7 @@ class RunResult:
         lon = self.config["vehicle"]["suspension"]["longitudinal"]
         return {
             "rms_lateral_accel_cog": self.rms_lateral_accel(),
+            "rms_lateral_accel_cog_wd": self.rms_lateral_accel_wd(),
             "tgamma_mean": float(tg.mean()),
             "tgamma_per_wheel": {n: float(v) for n, v in zip(WHEEL_NAMES, tg, strict=True)},
             "rcf_damage_per_wheel": rcf_per_wheel(self.tgamma[self._mask()]),

@@ -61,6 +61,11 @@ def test_ride_rms_matches_frequency_domain_solution(name):
     freq = frequency_run(cfg)
     assert freq["rms_lateral_accel_cog"] == pytest.approx(rms_sim, rel=0.02)
     assert freq["tgamma_mean"] == pytest.approx(r.summary()["tgamma_mean"], rel=0.02)
+    # EN 12299 Wd-weighted RMS: weighted in the frequency domain on both sides (the
+    # time-domain window's FFT leaks a little at its ends: measured 0.4 %)
+    assert freq["rms_lateral_accel_cog_wd"] == pytest.approx(
+        r.summary()["rms_lateral_accel_cog_wd"], rel=0.02
+    )
 
 
 @pytest.mark.parametrize("Kx", [1.0e6, 2.0e6])
