@@ -799,7 +799,12 @@ def run_job(
     log: Callable[[str], None] = _progress,
     replay: bool = True,
 ) -> dict:
-    """Run every search of ``job``; write the outputs to ``out`` (see ``railmj optimise``)."""
+    """Run every search of ``job``; write the outputs to ``out`` (see ``railmj optimise``).
+
+    Worker processes are started with ``spawn``: a script that calls this with
+    ``workers`` other than 1 must guard its entry point with
+    ``if __name__ == "__main__":`` (the usual multiprocessing rule).
+    """
     job = job if isinstance(job, Job) else load_job(job)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
