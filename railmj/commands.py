@@ -128,6 +128,18 @@ def _cmd_demo(args) -> int:
     return rc
 
 
+def _config_arguments(p, help_config: str = "run config (.toml); omitted: defaults") -> None:
+    """The positional run config and the repeatable ``--set`` every run-like command takes."""
+    p.add_argument("config", nargs="?", help=help_config)
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override any config value, e.g. --set simulation.speed=25 "
+        "--set vehicle.suspension.longitudinal.Kx=2e6 (repeatable)",
+    )
+
+
 def register(sub) -> None:
     d = sub.add_parser(
         "demo",
@@ -146,14 +158,7 @@ def register(sub) -> None:
     d.set_defaults(func=_cmd_demo, method="time")
 
     r = sub.add_parser("run", help="run a vehicle over a track from a TOML config")
-    r.add_argument("config", nargs="?", help="run config (.toml); omitted: all defaults")
-    r.add_argument(
-        "--set",
-        action="append",
-        metavar="KEY=VALUE",
-        help="override any config value, e.g. --set simulation.speed=25 "
-        "--set vehicle.suspension.longitudinal.Kx=2e6 (repeatable)",
-    )
+    _config_arguments(r, "run config (.toml); omitted: all defaults")
     r.add_argument(
         "--out",
         metavar="DIR",
@@ -266,10 +271,7 @@ def register_linear(sub) -> None:
         ),
     ):
         p = sub.add_parser(name, help=helptext)
-        p.add_argument("config", nargs="?", help="run config (.toml); omitted: defaults")
-        p.add_argument(
-            "--set", action="append", metavar="KEY=VALUE", help="override a config value"
-        )
+        _config_arguments(p)
         p.add_argument("--json", action="store_true", help="print JSON")
         if name == "modes":
             p.add_argument("--speed", type=float, help="speed [m/s] (default: the config's)")
@@ -380,6 +382,12 @@ def _cmd_sweep(args) -> int:
     sim0 = cfg0["simulation"]
     distance = float(sim0["duration"]) * float(sim0["speed"])
     settle_distance = float(sim0["settle"]) * float(sim0["speed"])
+    params = {**cfg0["vehicle"], "_dir": cfg0["_vehicle_dir"]}
+
+    def stability(V):
+        weak = least_damped(linearise(vehicle_at(params, V)).modes())
+        return {"least_damping_ratio": weak.damping_ratio, "least_damped_mode": weak.label}
+
     rows = []
     for V in _parse_speeds(args.speeds):
         if V <= 0:
@@ -387,25 +395,26 @@ def _cmd_sweep(args) -> int:
         cfg = copy.deepcopy(base)
         sim = cfg.setdefault("simulation", {})
         sim.update(speed=V, duration=distance / V, settle=settle_distance / V, metrics_window=[])
-        lin = linearise(vehicle_at({**cfg0["vehicle"], "_dir": cfg0["_vehicle_dir"]}, V))
-        weak = least_damped(lin.modes())
-        row = {
-            "speed": V,
-            "least_damping_ratio": weak.damping_ratio,
-            "least_damped_mode": weak.label,
-        }
+        row = {"speed": V}
         try:
-            s = (
-                frequency_run(cfg, psd=False)
-                if args.method == "frequency"
-                else simulate(cfg).summary()
-            )
+            if args.method == "frequency":
+                # the frequency run linearises the vehicle and reports its stability
+                s = frequency_run(cfg, psd=False)
+                row.update(
+                    least_damping_ratio=s["least_damping_ratio"],
+                    least_damped_mode=s["least_damped_mode"],
+                )
+            else:
+                row.update(stability(V))
+                s = simulate(cfg).summary()
             row.update(
                 rms_lateral_accel_cog=s["rms_lateral_accel_cog"],
                 tgamma_mean=s["tgamma_mean"],
                 stable=True,
             )
         except SimulationError as exc:
+            if "least_damping_ratio" not in row:
+                row.update(stability(V))
             row.update(
                 rms_lateral_accel_cog=None,
                 tgamma_mean=None,
@@ -446,10 +455,9 @@ def _cmd_sweep(args) -> int:
 
 def register_sweep(sub) -> None:
     p = sub.add_parser("sweep", help="speed assessment: ride and stability against speed")
-    p.add_argument("config", nargs="?", help="run config (.toml), e.g. a tuned best_*.toml")
+    _config_arguments(p, "run config (.toml), e.g. a tuned best_*.toml")
     p.add_argument("--speeds", default="5:35:2.5", help="start:stop:step or list [m/s]")
     p.add_argument("--method", choices=["frequency", "time"], default="frequency")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_cmd_sweep)
 
@@ -481,7 +489,6 @@ def _cmd_export_model(args) -> int:
 
 def register_export(sub) -> None:
     p = sub.add_parser("export-model", help="write the realised MJCF of a config's vehicle")
-    p.add_argument("config", nargs="?", help="run config (.toml); omitted: defaults")
+    _config_arguments(p)
     p.add_argument("--out", required=True, metavar="FILE.xml", help="MJCF file to write")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
     p.set_defaults(func=_cmd_export_model)
