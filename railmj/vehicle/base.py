@@ -250,6 +250,9 @@ class Vehicle:
         spec.option.timestep = check_positive("timestep", timestep, "s")
         spec.option.integrator = integrator_enum(integrator)
         spec.option.gravity = [0.0, 0.0, 0.0]  # gravity acts through contact and statics
+        # wheel-rail contact is railmj's own (callbacks): MuJoCo's collision detection
+        # would only find nothing, at about a tenth of every step's cost
+        spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         self._handles: list[tuple[str, NetworkHandle]] = []
         self._prescribed: list[PrescribedEnd] = []
         self.bodies: dict[str, Body] = {b.name: b for b in self._build_bodies(spec)}
