@@ -20,6 +20,7 @@
 #include <Python.h>
 #include <pythread.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <math.h>
@@ -491,9 +492,53 @@ static PyObject *py_profile_points(PyObject *self, PyObject *args) {
   Py_RETURN_NONE;
 }
 
+/* central_columns(forward, m, d, time, vec, n, skip, qacc, nv, act_dot, na, out, ld, step)
+ * -> None: the linear analysis's central differences of the accelerations and the
+ * activation rates over the n entries of one block of the state (vec: the address of
+ * d->qpos, d->qvel or d->act), done in C: for each entry i, vec[i] = +step, then -step,
+ * each followed by forward(m, d, skip, 0) (MuJoCo's mj_forwardSkip, at time 0), and
+ * column i of out (rows nv + na, leading dimension ld) = (f+ - f-) / (2 step); vec[i]
+ * back at 0. The same operations in the same order as the Python loop of
+ * railmj.linear, so the same bits. */
+typedef void (*forward_fn)(const void *m, void *d, int skipstage, int skipsensor);
+
+static PyObject *py_central_columns(PyObject *self, PyObject *args) {
+  (void)self;
+  long long fwd, m, d, tim, vec, n, skip, qacc, nv, act_dot, na, out, ld;
+  double step;
+  if (!PyArg_ParseTuple(args, "LLLLLLLLLLLLLd", &fwd, &m, &d, &tim, &vec, &n, &skip, &qacc,
+                        &nv, &act_dot, &na, &out, &ld, &step))
+    return NULL;
+  forward_fn forward = (forward_fn)(intptr_t)fwd;
+  double *v = (double *)(intptr_t)vec, *t = (double *)(intptr_t)tim;
+  const double *qa = (const double *)(intptr_t)qacc, *ad = (const double *)(intptr_t)act_dot;
+  double *o = (double *)(intptr_t)out;
+  long long nva = nv + na;
+  double *fp = (double *)malloc(sizeof(double) * (size_t)(nva > 0 ? nva : 1));
+  if (fp == NULL) return PyErr_NoMemory();
+  const double h2 = 2.0 * step;
+  for (long long i = 0; i < n; i++) {
+    v[i] = step;
+    *t = 0.0;
+    forward((const void *)(intptr_t)m, (void *)(intptr_t)d, (int)skip, 0);
+    for (long long r = 0; r < nv; r++) fp[r] = qa[r];
+    for (long long r = 0; r < na; r++) fp[nv + r] = ad[r];
+    v[i] = -step;
+    *t = 0.0;
+    forward((const void *)(intptr_t)m, (void *)(intptr_t)d, (int)skip, 0);
+    for (long long r = 0; r < nv; r++) o[r * ld + i] = (fp[r] - qa[r]) / h2;
+    for (long long r = 0; r < na; r++) o[(nv + r) * ld + i] = (fp[nv + r] - ad[r]) / h2;
+    v[i] = 0.0;
+  }
+  free(fp);
+  Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"profile_points", py_profile_points, METH_VARARGS,
      "The contact points of a profile wheelset at many states (see the C source)."},
+    {"central_columns", py_central_columns, METH_VARARGS,
+     "Central differences of the accelerations over one state block (see the C source)."},
     {"register", py_register, METH_VARARGS, "Register a run plan (address of its int64 array)."},
     {"unregister", py_unregister, METH_VARARGS, "Remove the plan of an mjData (its address)."},
     {"callback_address", py_callback_address, METH_NOARGS, "Address of the C callback."},

@@ -124,15 +124,21 @@ def check_keys(config: Mapping, allowed: Mapping, where: str = "") -> None:
             check_keys(v, sub, f"{where}{k}.")
 
 
+_ATOMS = frozenset({str, int, float, bool, type(None)})
+
+
 def tree_copy(x: Any) -> Any:
     """A deep copy of plain config data (tables, lists, scalars) — what
     ``copy.deepcopy`` does for it, several times faster; other objects are deep-copied."""
-    if isinstance(x, dict | Mapping):
+    t = type(x)
+    if t in _ATOMS:
+        return x
+    if t is dict or isinstance(x, Mapping):
         return {k: tree_copy(v) for k, v in x.items()}
-    if isinstance(x, list):
+    if t is list:
         return [tree_copy(v) for v in x]
-    if isinstance(x, str | int | float | bool | None.__class__ | tuple):
-        return x if not isinstance(x, tuple) else tuple(tree_copy(v) for v in x)
+    if t is tuple:
+        return tuple(tree_copy(v) for v in x)
     return copy.deepcopy(x)
 
 

@@ -18,6 +18,7 @@ Straight track only: a curve is refused with a clear error.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Mapping, Sequence
 
@@ -128,8 +129,14 @@ def realisation_response(
                     H[:, j] = H[:, j] * en12299(f, weighting[o])
         Z[:, kk] += (Xn[:, None] * H).T * n_out
     out = sp_fft.irfft(Z, n_out, axis=1).T
-    s_out = s0 + np.arange(n_out) * (L / n_out)
-    return s_out, out
+    return _output_grid(s0, L, n_out), out
+
+
+@functools.lru_cache(maxsize=8)
+def _output_grid(s0: float, L: float, n_out: int) -> np.ndarray:
+    s = s0 + np.arange(n_out) * (L / n_out)
+    s.flags.writeable = False
+    return s
 
 
 def psd_rms(
@@ -212,11 +219,12 @@ def _prepare(config, outputs=None):
     return cfg, veh, lin, weak, track, span, [float(win[0]), float(win[1])]
 
 
-def _window_mask(s_grid, span, win):
-    mask = (s_grid >= span[0]) & (s_grid <= span[1])
-    if mask.sum() < 10:
+def _window_mask(s_grid, span, win) -> slice:
+    """The samples of the (ascending) grid with ``span[0] <= s <= span[1]``, as a slice."""
+    a, b = np.searchsorted(s_grid, span[0], "left"), np.searchsorted(s_grid, span[1], "right")
+    if b - a < 10:
         raise ParameterError(f"the metrics window {win} s covers too little of the track")
-    return mask
+    return slice(int(a), int(b))
 
 
 def ride_evaluation(config: Mapping | RunConfig) -> dict:

@@ -135,20 +135,14 @@ class VehicleStateSpace:
             else [self.output_index(o) for o in outputs]
         )
         cols = self._inputs_of(component)
-        arg = np.outer(w, self.delays[cols])
-        phase = np.cos(arg) - 1j * np.sin(arg)  # exp(-j w delay), (nf, nin)
+        phase = _delay_phase(w, self.delays[cols])  # exp(-j w delay), (nf, nin)
         D0, D1 = self.D0[np.ix_(idx, cols)], self.D1[np.ix_(idx, cols)]
         direct = phase @ D0.T
         if np.any(D1):
             direct += (1j * w)[:, None] * (phase @ D1.T)
         modal = self._modal()
         if modal is not None:
-            lam, CV, WB0, WB1 = modal
-            u = phase @ WB0[:, cols].T  # (nf, n): the modal inputs
-            if np.any(WB1[:, cols]):
-                u += (1j * w)[:, None] * (phase @ WB1[:, cols].T)
-            u /= np.subtract.outer(1j * w, lam)  # times the modal responses
-            return u @ CV[idx].T + direct
+            return _modal_response(w, phase, *modal, idx, cols) + direct
         n = self.A.shape[0]
         C = self.C[idx]
         out = np.empty((w.size, len(idx)), dtype=complex)
@@ -169,25 +163,36 @@ class VehicleStateSpace:
         else None (then every frequency is a direct solve).
 
         Checked against a direct solve at two test frequencies: a (nearly) defective A
-        makes the modal form inaccurate.
+        makes the modal form inaccurate; so are eigenvalues that do not come in
+        conjugate pairs, which the modal sum of :func:`_modal_response` relies on.
         """
         if self._modal_cache is not None:
             return self._modal_cache or None
         lam, Vm = self.eig()
+        nin = self.B0.shape[1]
+        if np.count_nonzero(lam.imag > 0) != np.count_nonzero(lam.imag < 0):
+            self._modal_cache = ()  # not conjugate pairs (LAPACK gives them for a real A)
+            return None
         try:
-            WB0 = np.linalg.solve(Vm, self.B0)
-            WB1 = np.linalg.solve(Vm, self.B1)
+            WB = np.linalg.solve(Vm, np.hstack([self.B0, self.B1]))
         except np.linalg.LinAlgError:
             self._modal_cache = ()
             return None
+        WB0, WB1 = WB[:, :nin], WB[:, nin:]
         CV = self.C @ Vm
-        ok = True
-        for wt in (2 * np.pi * 0.7, 2 * np.pi * 9.3):
-            B = self.B0 + 1j * wt * self.B1
-            direct = self.C @ np.linalg.solve(1j * wt * np.eye(len(lam)) - self.A, B)
-            modal = (CV / (1j * wt - lam)[None, :]) @ (WB0 + 1j * wt * WB1)
-            scale = np.max(np.abs(direct)) or 1.0
-            ok &= np.max(np.abs(modal - direct)) <= 1e-9 * scale
+        # the modal sum as frf evaluates it, against direct solves at two test
+        # frequencies, every input with its own weight (so no error cancels in the sum)
+        wt = 2 * np.pi * np.array([0.7, 9.3])
+        jw = 1j * wt[:, None, None]
+        B = self.B0[None] + jw * self.B1[None]
+        direct = self.C[None] @ np.linalg.solve(jw * np.eye(len(lam))[None] - self.A[None], B)
+        weights = np.tile(1.0 + np.arange(nin), (wt.size, 1))
+        direct = np.einsum("foi,fi->fo", direct, weights)
+        every = list(range(self.C.shape[0]))
+        modal = _modal_response(wt, weights, lam, CV, WB0, WB1, every, list(range(nin)))
+        scale = np.max(np.abs(direct), axis=1)
+        scale[scale == 0] = 1.0
+        ok = bool(np.all(np.max(np.abs(modal - direct), axis=1) <= 1e-9 * scale))
         self._modal_cache = (lam, CV, WB0, WB1) if ok else ()
         return self._modal_cache or None
 
@@ -360,6 +365,9 @@ class _Linearisation:
         self.nws = len(veh.wheelsets)
         self.ft = straight_force_tables(veh)
         self.path = "numpy"  # set with the contact values (_refresh_values)
+        #: the state's central differences in C when the force path is native (False:
+        #: the Python loop, which the tests compare it with)
+        self.c_loop = True
         self.column = {int(dof): j for j, dof in enumerate(self.ft.dofs)}
         self.out = OutputModel(veh)
         self.bodies_with_points = sorted({p.body for p in veh.points.values()})
@@ -458,6 +466,7 @@ class _Linearisation:
         return G[:, :n], G[:, n : n + nv], G[:, n + nv : n + nv + nin], G[:, n + nv + nin :]
 
     def __call__(self, step: float, outputs: Sequence[str] | None) -> VehicleStateSpace:
+        from railmj import native
         from railmj.forces import box_inputs, installed_forces
 
         veh, ft, d, m = self.veh, self.ft, self.d, self.veh.model
@@ -516,12 +525,15 @@ class _Linearisation:
             lower = A[nq:]
             h2 = 2 * step
             for blk, vec, skip in ((0, qpos, NONE), (nq, qvel, POS), (nq + nv, act, VEL)):
-                for i in range(vec.size):
-                    vec[i] = step
-                    fp = g(skip)
-                    vec[i] = -step
-                    lower[:, blk + i] = (fp - g(skip)) / h2
-                    vec[i] = 0.0
+                cols = lower[:, blk : blk + vec.size]
+                in_c = self.path == "native" and self.c_loop
+                if not (in_c and native.central_columns(m, d, vec, skip, cols, step)):
+                    for i in range(vec.size):  # the reference loop (the C one's operations)
+                        vec[i] = step
+                        fp = g(skip)
+                        vec[i] = -step
+                        lower[:, blk + i] = (fp - g(skip)) / h2
+                        vec[i] = 0.0
                 if blk == 0:
                     g()  # positions back at rest for the velocity columns
                 elif blk == nq:
@@ -566,6 +578,65 @@ class _Linearisation:
             list(self.components), veh.speed, vehicle_states=list(self.vjoints),
             labels=dict(self.labels), scales=self.scales,
         )  # fmt: skip
+
+
+_PHASES: dict = {}
+
+
+def _delay_phase(w: np.ndarray, delays: np.ndarray) -> np.ndarray:
+    """``exp(-j w delay)`` (nf, nin), kept for the last few (w, delays): an optimiser's
+    candidates share the frequencies of the track and the delays of the geometry."""
+    key = (w.size, hash(w.tobytes()), delays.tobytes())
+    phase = _PHASES.get(key)
+    if phase is None:
+        arg = np.outer(w, delays)
+        phase = np.cos(arg) - 1j * np.sin(arg)
+        phase.flags.writeable = False
+        if len(_PHASES) >= 8:
+            _PHASES.pop(next(iter(_PHASES)))
+        _PHASES[key] = phase
+    return phase
+
+
+def _modal_response(w, phase, lam, CV, WB0, WB1, idx, cols) -> np.ndarray:
+    """``sum_i phase_i sum_m CV_om (WB0 + jw WB1)_mi / (jw - lambda_m)`` (nf, nout).
+
+    A real A has its complex eigenvalues in conjugate pairs whose residues are
+    conjugate; a pair's two terms are one with a real denominator polynomial,
+    ``(a jw + b) / (|lambda|^2 - w^2 - 2 Re(lambda) jw)`` with real ``a, b``, so a pair
+    costs one complex reciprocal, in real arithmetic, and the sums over modes are real
+    matrix products. Real eigenvalues keep their own terms. (:meth:`VehicleStateSpace._modal`
+    checked that the eigenvalues pair up.)
+    """
+    nout, nin = len(idx), len(cols)
+    R0 = CV[idx][:, :, None] * WB0[:, cols][None]  # residues (nout, n, nin)
+    R1 = CV[idx][:, :, None] * WB1[:, cols][None]
+    has_rate = bool(np.any(R1))
+    jw = 1j * w[:, None]
+    up, real = lam.imag > 0, lam.imag == 0
+    lp = lam[up]
+    # a pair's numerator: r / (jw - l) + conj(r) / (jw - conj l)
+    #   = (2 Re r jw - 2 Re(r conj l)) / ((jw)^2 - 2 Re l jw + |l|^2)
+    coef = []
+    for R in (R0, R1) if has_rate else (R0,):
+        Rp = R[:, up, :]
+        coef += [2.0 * Rp.real, -2.0 * (Rp * np.conj(lp)[None, :, None]).real]
+    co = np.concatenate([c.transpose(1, 0, 2).reshape(lp.size, -1) for c in coef], axis=1)
+    Dr = (lp.real**2 + lp.imag**2)[None, :] - (w * w)[:, None]
+    Di = -np.outer(w, 2.0 * lp.real)
+    inv = 1.0 / (Dr * Dr + Di * Di)
+    S = (Dr * inv) @ co - 1j * ((Di * inv) @ co)  # (nf, ncoef * nout * nin)
+    S = S.reshape(w.size, len(coef), nout, nin)
+    jw3 = jw[:, :, None]
+    G = jw3 * S[:, 0] + S[:, 1]  # (a jw + b) / D of B0
+    if has_rate:
+        G += jw3 * (jw3 * S[:, 2] + S[:, 3])
+    if np.any(real):
+        Q = 1.0 / (jw - lam[real].real[None, :])  # (nf, nreal)
+        G += np.einsum("fm,omi->foi", Q, R0[:, real, :])
+        if has_rate:
+            G += jw3 * np.einsum("fm,omi->foi", Q, R1[:, real, :])
+    return np.einsum("foi,fi->fo", G, phase)
 
 
 def linearise(

@@ -26,7 +26,13 @@ from functools import cache
 import mujoco
 import numpy as np
 
-__all__ = ["NativeForces", "available", "profile_points", "reason_unavailable"]
+__all__ = [
+    "NativeForces",
+    "available",
+    "central_columns",
+    "profile_points",
+    "reason_unavailable",
+]
 
 _CALLBACK_TYPE = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)
 _PAGE = 4096
@@ -174,6 +180,67 @@ class NativeForces:
 
     def unregister(self) -> None:
         _module().unregister(self.d._address)
+
+
+_FORWARD_SKIP: list = []  # [address or None] once known
+
+
+def _forward_skip() -> int | None:
+    """Address of ``mj_forwardSkip`` in the MuJoCo library the bindings run, or None.
+
+    The library file beside the bindings is opened by ctypes; it counts as the same
+    library only if its ``mjcb_control`` is the one ``mujoco.set_mjcb_control`` sets
+    (checked once, with the native callback installed: by the caller, or here while no
+    callback is), so a call through the address runs the callbacks a run installs."""
+    if _FORWARD_SKIP:
+        return _FORWARD_SKIP[0]
+    import glob
+    import os
+
+    if not available():
+        _FORWARD_SKIP.append(None)
+        return None
+    pkg = os.path.dirname(mujoco.__file__)
+    libs = sorted(glob.glob(os.path.join(pkg, "libmujoco.so*")))
+    libs += sorted(glob.glob(os.path.join(pkg, "libmujoco*.dylib")))
+    try:
+        lib = ctypes.CDLL(libs[0])
+        fn = ctypes.cast(lib.mj_forwardSkip, ctypes.c_void_p).value
+        slot = ctypes.c_void_p.in_dll(lib, "mjcb_control")
+    except (IndexError, OSError, AttributeError, ValueError):
+        _FORWARD_SKIP.append(None)
+        return None
+    ours = _module().callback_address()
+    if mujoco.get_mjcb_control() is None:
+        mujoco.set_mjcb_control(callback())
+        try:
+            same = slot.value == ours
+        finally:
+            mujoco.set_mjcb_control(None)
+    elif slot.value == ours:
+        same = True
+    else:
+        return None  # another callback is installed: cannot tell now, ask again later
+    _FORWARD_SKIP.append(int(fn) if same and fn else None)
+    return _FORWARD_SKIP[0]
+
+
+def central_columns(m, d, vec: np.ndarray, skip: int, out: np.ndarray, step: float) -> bool:
+    """Central differences of ``d.qacc`` and ``d.act_dot`` over the entries of ``vec``
+    (``d.qpos``, ``d.qvel`` or ``d.act``), each at ``+-step``, written to the columns of
+    ``out`` (nv + na rows, a view with unit column stride), in C. False (nothing done)
+    where the C loop is not available; the caller then runs its own loop."""
+    fwd = _forward_skip()
+    if fwd is None or not hasattr(_module(), "central_columns"):
+        return False
+    if out.strides[1] != 8 or out.shape != (d.qacc.size + d.act_dot.size, vec.size):
+        raise ValueError("central_columns: out must be (nv + na, n) with unit column stride")
+    _module().central_columns(
+        fwd, m._address, d._address, d._address + _time_offset(), _addr(vec), vec.size,
+        int(skip), _addr(d.qacc), d.qacc.size, _addr(d.act_dot), d.act_dot.size, _addr(out),
+        out.strides[0] // 8, float(step),
+    )  # fmt: skip
+    return True
 
 
 POINT_VALUES = ("N", "Fx", "Fy", "xi_x", "xi_y", "phi", "gamma", "r", "p")

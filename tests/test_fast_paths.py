@@ -134,3 +134,75 @@ def test_vehicle_table_reuse_equals_a_fresh_load_and_still_checks_values():
     for bad in (-1.0, float("nan"), True):
         with pytest.raises(RailmjError, match="lateral"):
             V.load_vehicle_params(None, over(bad))
+
+
+def _direct_frf(lin, f, component):
+    """``C (jw - A)^-1 (B0 + jw B1) + D0 + jw D1`` with the delays, one solve per
+    frequency: the definition, written out independently of ``frf``."""
+    cols = [i for i, c in enumerate(lin.components) if c == component]
+    out = []
+    for fi in f:
+        jw = 2j * np.pi * fi
+        ph = np.exp(-jw * lin.delays[cols])
+        B = (lin.B0[:, cols] + jw * lin.B1[:, cols]) @ ph
+        x = np.linalg.solve(jw * np.eye(lin.A.shape[0]) - lin.A, B)
+        out.append(lin.C @ x + (lin.D0[:, cols] + jw * lin.D1[:, cols]) @ ph)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("name", ["two-axle Ly6", "four-axle"])
+def test_modal_frf_equals_direct_solves(name):
+    """The modal FRF (conjugate pairs summed in real arithmetic, real modes on their
+    own, rate inputs) equals direct solves of the definition. Two-axle Ly6: complex
+    modes only; four-axle: real modes too, and rate inputs (B1) for the vertical and
+    cross-level components. Tolerance 1e-9 of each component's largest response: both
+    are exact formulas, their difference is rounding amplified by the eigenvector
+    condition number, which ``_modal`` bounds the same way."""
+    from railmj.linear import linearise, vehicle_at
+    from railmj.vehicle import load_vehicle_params
+
+    if name == "four-axle":
+        params = load_vehicle_params(None, {}, "four-axle")
+    else:
+        lat = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+        params = load_vehicle_params(None, {"suspension": {"lateral": lat}})
+    lin = linearise(vehicle_at(params, 33.0))
+    lam = lin.eig()[0]
+    assert lin.modal
+    f = np.geomspace(0.05, 40.0, 120)
+    for comp in ("lateral", "vertical", "cross_level"):
+        ref = _direct_frf(lin, f, comp)
+        if not np.any(ref):
+            continue
+        got = lin.frf(f, component=comp)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-9 * np.abs(ref).max(), err_msg=comp)
+    if name == "four-axle":
+        assert np.any(lam.imag == 0) and np.any(lin.B1)  # the branches this case is for
+
+
+def test_c_difference_loop_equals_the_python_loop():
+    """The linearisation's central differences over the state in C give the same bits
+    as the Python loop they replace (same operations, same order), and run."""
+    from railmj import native
+    from railmj.linear import linearise, vehicle_at
+    from railmj.vehicle import load_vehicle_params
+
+    if not native.available():
+        pytest.skip(f"native path off: {native.reason_unavailable()}")
+    lat = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+    for params in (
+        load_vehicle_params(None, {"suspension": {"lateral": lat}}),
+        load_vehicle_params(None, {"contact": {"kind": "profiles"}}, "four-axle"),
+    ):
+        veh = vehicle_at(params, 31.0)
+        fast = linearise(veh)
+        plan = veh._linearisation
+        assert plan.path == "native" and native._forward_skip() is not None
+        plan.c_loop = False
+        try:
+            ref = linearise(veh)
+        finally:
+            plan.c_loop = True
+        for m in ("A", "B0", "B1", "C", "D0", "D1"):
+            np.testing.assert_array_equal(getattr(fast, m), getattr(ref, m), err_msg=m)
+        assert np.abs(fast.A).max() > 0

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import importlib
 import json
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -190,7 +191,13 @@ def _template_key(file, overrides, name):
         extra = json.dumps([over, name], sort_keys=True, allow_nan=True)
     except (OSError, TypeError, ValueError, ConfigError):
         return None
-    return (str(path.resolve()), st.st_mtime_ns, st.st_size, file is None, extra)
+    here = "" if path.is_absolute() else os.getcwd()  # a relative path depends on it
+    return (_resolved(str(path), here), st.st_mtime_ns, st.st_size, file is None, extra)
+
+
+@functools.lru_cache(maxsize=64)
+def _resolved(path: str, cwd: str) -> str:
+    return str((Path(cwd) / path).resolve())
 
 
 def load_vehicle_params(
