@@ -17,7 +17,10 @@ space is common set-up, not timed). Also printed, for information: the same RK4 
 its one-step map precomputed (``x+ = Phi x + h/6 (P0 b0 + P1 b1/2 + b1)``, one
 matrix-vector product per step; algebraically the same RK4, only rounding differs).
 Targets: RMS equal to <= 1e-6 relative; railmj >= 1.5x faster than the stage-by-stage
-NumPy RK4.
+NumPy RK4. Also printed, for information: "MuJoCo floor", ``mujoco.rollout`` of a
+model with the vehicle's joints and nothing else (no suspension, geometry, sensors or
+callback; same dt and integrator): what MuJoCo's RK4 step costs before any physics, so
+NumPy RK4 / floor bounds the speed-up any run stepped by MuJoCo could show.
 
 (b) **Frequency domain.** ``railmj.frequency.ride_evaluation(config)`` of one two-axle
 candidate, configs differing per call only in element values (as the optimiser calls
@@ -42,6 +45,8 @@ import time
 from pathlib import Path
 
 import _bench  # noqa: F401  (one BLAS thread; before NumPy)
+import mujoco
+import mujoco.rollout
 import numpy as np
 import scipy.fft
 
@@ -123,6 +128,37 @@ def rk4_map(lin, U, Ud, h: float, n: int) -> np.ndarray:
     return X @ C.T + U[: 2 * n + 1 : 2] @ lin.D0.T + Ud[: 2 * n + 1 : 2] @ lin.D1.T
 
 
+def floor_model(m) -> mujoco.MjModel:
+    """A model with the joints of ``m`` (same kinds, one per body) and nothing else: no
+    suspension, no geometry, no sensors, contact off; same time step and integrator.
+    What MuJoCo's stepping of that many coordinates costs before any physics."""
+    kinds = {int(mujoco.mjtJoint.mjJNT_SLIDE): "slide", int(mujoco.mjtJoint.mjJNT_HINGE): "hinge"}
+    bodies = "".join(
+        f'<body><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>'
+        f'<joint type="{kinds[int(m.jnt_type[j])]}" axis="0 1 0"/></body>'
+        for j in range(m.njnt)
+    )
+    integ = mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_")
+    return mujoco.MjModel.from_xml_string(
+        f'<mujoco><option timestep="{m.opt.timestep!r}" integrator="{integ}" gravity="0 0 0">'
+        f'<flag contact="disable"/></option><worldbody>{bodies}</worldbody></mujoco>'
+    )
+
+
+def rollout_floor(m, n: int) -> float:
+    """Wall time of ``mujoco.rollout`` of ``floor_model(m)`` for n steps (states kept)."""
+    fm = floor_model(m)
+    d = mujoco.MjData(fm)
+    d.qvel[:] = 1e-3
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    s0 = np.empty((1, mujoco.mj_stateSize(fm, spec)))
+    mujoco.mj_getState(fm, d, s0[0], spec)
+    out = np.empty((1, n, s0.shape[1]))
+    t0 = time.perf_counter()
+    mujoco.rollout.rollout(fm, d, s0, nstep=n, state=out)
+    return time.perf_counter() - t0
+
+
 def part_a(repeats: int) -> list[tuple]:
     cfg = load_toml(ROOT / "examples" / "ride.toml")
     pr = prepare_run(cfg)
@@ -141,7 +177,12 @@ def part_a(repeats: int) -> list[tuple]:
         y = fn(lin, U, Ud, h, n)[:, 0]
         return y, float(np.sqrt(np.mean(y[mask] ** 2)))
 
-    runs = {"railmj": railmj_run, "rk4": lambda: peer(rk4_stages), "map": lambda: peer(rk4_map)}
+    runs = {
+        "railmj": railmj_run,
+        "rk4": lambda: peer(rk4_stages),
+        "map": lambda: peer(rk4_map),
+        "floor": lambda: rollout_floor(veh.model, n),
+    }
     out = {k: f() for k, f in runs.items()}  # warm-up; results kept for the comparison
     times = {k: [] for k in runs}
     for rep in range(repeats):
@@ -173,8 +214,13 @@ def part_a(repeats: int) -> list[tuple]:
               f"{med[k] / n * 1e6:>9.2f}")  # fmt: skip
         verdicts.append((f"(a) |RMS {label} / RMS railmj - 1|", rel, TARGET_AGREE_TIME, True,
                          None, "{:.2g}"))  # fmt: skip
+    print(f"{'MuJoCo floor (joints only)':<34}{'':>20}{'':>11}{'':>15}"
+          f"{med['floor']:>10.3f}{med['floor'] / n * 1e6:>9.2f}")  # fmt: skip
     print("(max|diff| a_y: largest difference of the a_y@cog series over all samples, relative "
-          "to its peak)")  # fmt: skip
+          "to its peak. MuJoCo floor: mujoco.rollout of a model with the vehicle's "
+          f"{veh.model.njnt} joints and nothing else, same dt and integrator: no run stepped by "
+          f"MuJoCo can be faster; NumPy RK4 / floor = {med['rk4'] / med['floor']:.2f}x is the "
+          "largest speed-up such a run could show)")  # fmt: skip
     paired = [p / q for p, q in zip(times["rk4"], times["railmj"], strict=True)]
     paired_map = [p / q for p, q in zip(times["map"], times["railmj"], strict=True)]
     print(f"speed-up railmj vs NumPy RK4 stages: {med['rk4'] / med['railmj']:.2f}x; vs the "
