@@ -398,6 +398,7 @@ class _Linearisation:
         self.components = [c for _ in veh.wheelsets for c in COMPONENTS]
         self._values_key = None
         self._output_maps: dict = {}
+        self._native_plan = None
 
     def _refresh_values(self) -> None:
         """Contact constants and the prescribed-motion force map (linear in the inputs
@@ -467,6 +468,7 @@ class _Linearisation:
 
     def __call__(self, step: float, outputs: Sequence[str] | None) -> VehicleStateSpace:
         from railmj import native
+        from railmj.callbacks import native_callback
         from railmj.forces import box_inputs, installed_forces
 
         veh, ft, d, m = self.veh, self.ft, self.d, self.veh.model
@@ -480,12 +482,16 @@ class _Linearisation:
         boxes = ft.box_tab[0]
         profile = bool(np.any(ft.ws_kind)) and boxes.size > 0
 
+        prescribed = bool(veh._prescribed)  # else the prescribed-motion loads stay 0
+        F[:] = 0.0
+
         def set_inputs(u, udot):
             uu, ud = u.reshape(nws, 3), udot.reshape(nws, 3)
             ya[:] = uu[:, 0]
-            F[:] = Pz @ np.concatenate([uu[:, 1], uu[:, 2]]) + Pd @ np.concatenate(
-                [ud[:, 1], ud[:, 2]]
-            )
+            if prescribed:
+                F[:] = Pz @ np.concatenate([uu[:, 1], uu[:, 2]]) + Pd @ np.concatenate(
+                    [ud[:, 1], ud[:, 2]]
+                )
             if profile:  # the wheel loads follow the suspension ends' prescribed motion
                 boxes[:] = box_inputs(veh, uu[:, 1], -uu[:, 2], ud[:, 1], -ud[:, 2])
 
@@ -512,7 +518,14 @@ class _Linearisation:
         qpos[:] = 0.0
         qvel[:] = 0.0
         act[:] = 0.0
-        with installed_forces(ft, d, self.path):
+        if self.path == "native":  # the plan of the last call, if it still fits
+            plan = self._native_plan
+            if plan is None or not plan.reads(ft, d):
+                plan = self._native_plan = native.NativeForces(d, ft)
+            forces = native_callback(plan)
+        else:
+            forces = installed_forces(ft, d, self.path)
+        with forces:
             f0 = g()
             if np.max(np.abs(f0)) > 1e-9:
                 raise SimulationError(
@@ -622,10 +635,17 @@ def _modal_response(w, phase, lam, CV, WB0, WB1, idx, cols) -> np.ndarray:
         Rp = R[:, up, :]
         coef += [2.0 * Rp.real, -2.0 * (Rp * np.conj(lp)[None, :, None]).real]
     co = np.concatenate([c.transpose(1, 0, 2).reshape(lp.size, -1) for c in coef], axis=1)
+    # 1 / D = (Dr - j Di) / (Dr^2 + Di^2), D = Dr + j Di; in place (the arrays are
+    # large enough for memory traffic to matter)
     Dr = (lp.real**2 + lp.imag**2)[None, :] - (w * w)[:, None]
-    Di = -np.outer(w, 2.0 * lp.real)
-    inv = 1.0 / (Dr * Dr + Di * Di)
-    S = (Dr * inv) @ co - 1j * ((Di * inv) @ co)  # (nf, ncoef * nout * nin)
+    Di = np.multiply.outer(w, -2.0 * lp.real)
+    den = Dr * Dr
+    den += Di * Di
+    Dr /= den
+    Di /= den
+    S = np.empty((w.size, co.shape[1]), dtype=complex)  # (nf, ncoef * nout * nin)
+    S.real = Dr @ co
+    S.imag = -(Di @ co)
     S = S.reshape(w.size, len(coef), nout, nin)
     jw3 = jw[:, :, None]
     G = jw3 * S[:, 0] + S[:, 1]  # (a jw + b) / D of B0

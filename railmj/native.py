@@ -121,6 +121,8 @@ class NativeForces:
 
     def __init__(self, d: mujoco.MjData, ft):
         self.d = d
+        self._sources: list = []  # ft's arrays, each as the plan found it
+        self._copied = False
 
         # the C code reads these arrays live: a caller may change their values in place
         # (the linear analysis writes its inputs so), not their shapes
@@ -128,6 +130,8 @@ class NativeForces:
             out = np.ascontiguousarray(a, dtype=dtype)
             if out is not a and name in ("load_tab", "ws_tab", "box_tab", "status"):
                 raise ValueError(f"native plan: {name} must be C-contiguous {dtype.__name__}")
+            self._sources.append(a)
+            self._copied |= out is not a
             return out
 
         nws = ft.ws_idx.shape[0]
@@ -149,6 +153,7 @@ class NativeForces:
         tc = keep(ft.term_coef, np.float64, "term_coef")
         st = keep(ft.status, np.float64, "status")
         nmax = int(ft.nmax)
+        self._scalars = (float(ft.inv_half), nmax)
         if lt.shape != (nmax + 1, ld.size) or wt.shape != (nmax + 1, 6 * nws):
             raise ValueError("native plan: table shapes do not match")
         if bt.shape != (nmax + 1, 2 * bw.size) or pp.shape[0] != nws or wk.size != nws:
@@ -169,6 +174,20 @@ class NativeForces:
         plan[23:27] = [bw.size, _addr(bw), _addr(bp), _addr(bt)]
         plan[27:31] = [tc.size, _addr(tr), _addr(tc), _addr(st)]
         self.plan = plan
+
+    def reads(self, ft, d: mujoco.MjData) -> bool:
+        """Whether this plan reads ``ft``'s arrays as they are now, on ``d``: every
+        array the same object it was built from and none copied on the way (then value
+        changes made in place reach the C code), so it can be used again."""
+        if d is not self.d or self._copied:
+            return False
+        now = [ft.dofs, ft.F, ft.ws_idx, ft.ws_par, ft.ws_tab, ft.ctl_act, ft.ctl_ten]
+        now += [ft.ws_kind, ft.prof_par, *(t for t in ft.prof_tab if t is not None)]
+        now += [ft.box_ws, ft.box_par, ft.box_tab, ft.term, ft.term_coef, ft.status]
+        same = len(now) == len(self._sources) and all(
+            a is b for a, b in zip(now, self._sources, strict=True)
+        )
+        return same and (self._scalars == (float(ft.inv_half), int(ft.nmax)))
 
     @classmethod
     def from_tables(cls, ft, d: mujoco.MjData) -> NativeForces:

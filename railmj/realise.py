@@ -544,7 +544,7 @@ class BoundNetwork:
         for bid, f in zip(self._fly_body, self.handle.flywheels, strict=True):
             J = f.element.value(self.values) * r * r
             m.body_inertia[bid] = [J, J, J]
-        if self.handle.node_mass is None:
+        if self.handle.node_mass is None and self._node_body:
             masses = auto_node_masses(
                 self.handle.port, self.values, m.opt.timestep, int(m.opt.integrator)
             )

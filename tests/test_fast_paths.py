@@ -206,3 +206,36 @@ def test_c_difference_loop_equals_the_python_loop():
         for m in ("A", "B0", "B1", "C", "D0", "D1"):
             np.testing.assert_array_equal(getattr(fast, m), getattr(ref, m), err_msg=m)
         assert np.abs(fast.A).max() > 0
+
+
+def test_a_kept_native_plan_is_used_only_while_it_reads_the_current_tables():
+    """The linearisation keeps its native plan across candidates; ``reads`` must refuse
+    it once any table it points to is another array (a new contact table, new loads)
+    or was copied on the way in (then in-place changes would not reach the C code)."""
+    from railmj import native
+    from railmj.linear import linearise, vehicle_at
+    from railmj.vehicle import load_vehicle_params
+
+    if not native.available():
+        pytest.skip(f"native path off: {native.reason_unavailable()}")
+    veh = vehicle_at(load_vehicle_params(None, {"contact": {"kind": "profiles"}}), 30.0)
+    linearise(veh)
+    plan = veh._linearisation
+    ft, d = plan.ft, plan.d
+    kept = plan._native_plan
+    assert kept is not None and kept.reads(ft, d)
+    linearise(veh)
+    assert plan._native_plan is kept  # used again: nothing changed
+    tab = ft.prof_tab[0]
+    ft.prof_tab[0] = tab.copy()
+    assert not kept.reads(ft, d)
+    ft.prof_tab[0] = tab
+    assert kept.reads(ft, d)
+    F = ft.F
+    ft.F = F.copy()
+    assert not kept.reads(ft, d)
+    ft.F = F
+    other = native.NativeForces(d, ft)
+    other._copied = True  # as if an array had needed a copy
+    assert not other.reads(ft, d)
+    assert not kept.reads(ft, type(d)(veh.model))  # another MjData
