@@ -13,7 +13,7 @@ setup(
             optional=True,
             # IEEE arithmetic exactly as written (no fused multiply-add, no reordering),
             # so the C path gives the same bits as the Python reference path
-            extra_compile_args=["-O2", "-ffp-contract=off", "-fno-fast-math"],
+            extra_compile_args=["-O3", "-ffp-contract=off", "-fno-fast-math"],
         )
     ]
 )
