@@ -21,6 +21,7 @@ method and the CMA-ES options::
     # normalised range, 5 % each); the result names the layout the optimum collapsed to
     # seed = 2                    # optional: this search's CMA-ES seed (default cma.seed):
                                   # run a multimodal search from several seeds
+    # restarts = 4                # optional: this search's restarts (default cma.restarts)
     [constraints.grid]            # RMS at each (speed, conicity) <= ratio x the default's
     speeds = [11.2, 22.4, 33.5]   # m/s
     conicities = [0.1, 0.3, 0.5]
@@ -49,7 +50,11 @@ method and the CMA-ES options::
     popsize = 8
     sigma0 = 0.25                 # in normalised (0..1) units
     seed = 1
-    max_evals = 400
+    max_evals = 400               # per search, over all its runs (a generation is asked
+                                  # only if all of it fits)
+    restarts = 0                  # IPOP-CMA-ES: a search that stops before its budget
+                                  # starts again from a random point, twice the
+                                  # population, the next seed (also per [[search]])
 
 Search variables are normalised to [0, 1] between the bounds, on a log scale where
 ``log = true`` (the default when max/min > 100: element values that span decades).
@@ -199,6 +204,7 @@ class Search:
     group: str = ""  # the [[search]] it was expanded from (its name without a sweep)
     sweep: dict = field(default_factory=dict)  # swept vehicle value -> value here
     seed: int | None = None  # this search's CMA-ES seed (default: the job's cma.seed)
+    restarts: int | None = None  # this search's restarts (default: the job's cma.restarts)
 
 
 @dataclass
@@ -226,7 +232,16 @@ _VEHICLE_UNITS = {"contact.conicity": "-", "contact.mu": "-"}
 #: vehicle settings (not numbers) that a sweep may vary, with their choices
 _VEHICLE_CHOICES = {"contact.creep": ("full", "half")}
 
-_CMA_DEFAULTS = {"popsize": 8, "sigma0": 0.25, "seed": 1, "max_evals": 400, "tolx": 1e-4}
+_CMA_DEFAULTS = {
+    "popsize": 8,
+    "sigma0": 0.25,
+    "seed": 1,
+    "max_evals": 400,
+    "tolx": 1e-4,
+    "restarts": 0,
+}
+#: most restarts of one search (each doubles the population)
+MAX_RESTARTS = 10
 #: the tables of a job file, checked once (railmj.schema): type, unit, range
 _JOB_SCHEMA = {
     "name": Text(default="railmj job"),
@@ -240,6 +255,9 @@ _CMA_SCHEMA = {
     "seed": Int(default=_CMA_DEFAULTS["seed"], lo=1, hi=2**32 - 1),
     "max_evals": Int(default=_CMA_DEFAULTS["max_evals"], lo=1, hi=10**9),
     "tolx": Num("-", default=_CMA_DEFAULTS["tolx"], lo=0.0, lo_open=True),
+    # IPOP restarts: a search that stops before its budget (converged, flat) starts
+    # again from a random point with twice the population, within the same max_evals
+    "restarts": Int(default=_CMA_DEFAULTS["restarts"], lo=0, hi=MAX_RESTARTS),
 }
 _SEARCH_SCHEMA = {
     "name": Text(default=None),
@@ -253,6 +271,7 @@ _SEARCH_SCHEMA = {
     # a search of its own seed: a multimodal search (a generic network) run from
     # several seeds, each its own [[search]]
     "seed": Int(default=None, lo=1, hi=2**32 - 1),
+    "restarts": Int(default=None, lo=0, hi=MAX_RESTARTS),
 }
 #: most points of a constraint grid along each axis
 MAX_GRID_POINTS = 100
@@ -528,7 +547,15 @@ def load_job(job: str | Path | Mapping) -> Job:
         except RailmjError as exc:
             raise type(exc)(f"search {name!r}: {exc}") from None
         searches.append(
-            Search(str(name), over, params, s.get("static"), group=str(name), seed=s.get("seed"))
+            Search(
+                str(name),
+                over,
+                params,
+                s.get("static"),
+                group=str(name),
+                seed=s.get("seed"),
+                restarts=s.get("restarts"),
+            )  # fmt: skip
         )
     sweep = _sweep_spec(src.get("sweep", {}), searches, base)
     if sweep:
@@ -735,8 +762,9 @@ def _expand_sweep(sweep: Mapping, searches: Sequence[Search], base: Mapping) -> 
                 _set(over, k, v)
             name = f"{se.name} [{label}]"
             new = Search(
-                name, over, se.parameters, se.static, group=se.group, sweep=point, seed=se.seed
-            )
+                name, over, se.parameters, se.static, group=se.group, sweep=point, seed=se.seed,
+                restarts=se.restarts,
+            )  # fmt: skip
             probe = candidate_config(
                 base, over, se.parameters, [p.to_physical(0.5) for p in se.parameters]
             )
@@ -1429,6 +1457,9 @@ class SearchState:
     history: list = field(default_factory=list)
     done: bool = False
     stop: dict = field(default_factory=dict)  # why the search ended (pycma's or the budget)
+    #: the strategy's runs (with restarts, more than one): popsize, seed, first
+    #: evaluation, evaluations and why each ended
+    runs: list = field(default_factory=list)
 
 
 CHECKPOINT = "checkpoint.jsonl"
@@ -1598,13 +1629,27 @@ def _job_digest(job: Job) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _new_strategy(job: Job, si: int):
+def _strategy_run(job: Job, si: int, run: int) -> dict:
+    """Population, seed and start of run ``run`` of search ``si`` (0: the first; each
+    restart doubles the population and takes the next seed, IPOP-CMA-ES)."""
+    seed = job.searches[si].seed or job.cma["seed"]
+    return {"run": run, "popsize": int(job.cma["popsize"]) * 2**run, "seed": int(seed) + run}
+
+
+def _new_strategy(job: Job, si: int, run: int = 0, budget: int | None = None):
+    """pycma's strategy for run ``run`` of search ``si`` with ``budget`` evaluations
+    left (default the whole ``max_evals``). The first run starts from the parameters'
+    initial values (or mid-range); a restart from a point drawn uniformly in the
+    normalised box with its own seed, so that it leaves the basin the last run ended in."""
     import cma
 
     params = job.searches[si].parameters
     opts = job.cma
-    seed = job.searches[si].seed or opts["seed"]
-    x0 = [p.to_unit(p.initial) if p.initial is not None else 0.5 for p in params]
+    spec = _strategy_run(job, si, run)
+    if run == 0:
+        x0 = [p.to_unit(p.initial) if p.initial is not None else 0.5 for p in params]
+    else:
+        x0 = np.random.default_rng([spec["seed"], run]).uniform(0.0, 1.0, len(params)).tolist()
     # pycma needs at least two variables; a one-parameter search gets an inert second
     # coordinate (it affects nothing and is dropped from every candidate)
     x0 = x0 + [0.5] if len(params) == 1 else x0
@@ -1615,13 +1660,53 @@ def _new_strategy(job: Job, si: int):
         float(opts["sigma0"]),
         {
             "bounds": [0.0, 1.0],
-            "seed": int(seed),
-            "popsize": int(opts["popsize"]),
+            "seed": spec["seed"],
+            "popsize": spec["popsize"],
             "verbose": -9,
             "tolx": float(opts["tolx"]),
-            "maxfevals": int(opts["max_evals"]),
+            "maxfevals": int(opts["max_evals"]) if budget is None else int(budget),
         },
     )
+
+
+def _new_state(job: Job, si: int) -> SearchState:
+    return SearchState(si, _new_strategy(job, si), runs=[{**_strategy_run(job, si, 0), "start": 0}])
+
+
+def _restarts(job: Job, si: int) -> int:
+    r = job.searches[si].restarts
+    return int(job.cma["restarts"] if r is None else r)
+
+
+def _go_on(job: Job, state: SearchState) -> bool:
+    """At a generation boundary: whether the search asks another generation. A run that
+    stopped before the budget, with restarts left, gives way to a restart (a new
+    strategy); otherwise the search ends (``state.done``, ``state.stop``: pycma's reason,
+    or the budget). A restart needs room for one whole generation of its population and
+    stops where its last whole generation fits, so ``max_evals`` holds for the search.
+    The same decision on resume, so a replay restarts where the run did."""
+    budget = int(job.cma["max_evals"])
+    stop = state.es.stop()
+    if not stop and state.evaluations + state.runs[-1]["popsize"] <= budget:
+        return True
+    why = (
+        {k: (v if isinstance(v, int | float | str) else repr(v)) for k, v in stop.items()}
+        if stop
+        else {"max_evals": budget}
+    )
+    last = state.runs[-1]
+    last["evaluations"] = state.evaluations - last["start"]
+    last["stop"] = why
+    run = len(state.runs)
+    spec = _strategy_run(job, state.index, run)
+    # whole generations of the new population that the budget still holds
+    left = (budget - state.evaluations) // spec["popsize"] * spec["popsize"]
+    if stop and left > 0 and run <= _restarts(job, state.index):
+        state.es = _new_strategy(job, state.index, run, left)
+        state.runs.append({**spec, "start": state.evaluations})
+        return True
+    state.done, state.stop = True, why
+    return False
 
 
 def _tell(es, X, results, ng: int) -> None:
@@ -1667,11 +1752,22 @@ def _record(job: Job, state: SearchState, results: Sequence[Mapping]) -> list[di
 def _replay(job: Job, si: int, records: Sequence[Mapping], ng: int) -> SearchState:
     """Rebuild a search from its journal records: a new strategy asked and told the
     recorded generations again (it must ask exactly the recorded candidates)."""
-    state = SearchState(si, _new_strategy(job, si))
+    state = _new_state(job, si)
     for rec in records:
+        if not _go_on(job, state):
+            if rec.get("done"):
+                break
+            raise ConfigError(
+                f"the checkpoint of search {job.searches[si].name!r} cannot be replayed "
+                f"(the search ends after generation {state.generation} here, the checkpoint "
+                "goes on): start afresh"
+            )
         if rec.get("done"):
-            state.done, state.stop = True, dict(rec.get("stop", {}))
-            break
+            raise ConfigError(
+                f"the checkpoint of search {job.searches[si].name!r} cannot be replayed "
+                f"(it ended after generation {state.generation}, the replay goes on): "
+                "start afresh"
+            )
         X = state.es.ask()
         if not np.array_equal(np.asarray(X), np.asarray(rec["X"])):
             raise ConfigError(
@@ -1698,21 +1794,14 @@ def run_search(
     params = search.parameters
     opts = job.cma
     ng = _n_constraints(job, reference)
-    state = state if state is not None else SearchState(si, _new_strategy(job, si))
-    es = state.es
+    state = state if state is not None else _new_state(job, si)
     clock = clock if clock is not None else _Clock(time.perf_counter())
     while not state.done:
-        stop = es.stop()
-        if stop or state.evaluations >= int(opts["max_evals"]):
-            state.done = True
-            state.stop = (
-                {k: (v if isinstance(v, int | float | str) else repr(v)) for k, v in stop.items()}
-                if stop
-                else {"max_evals": int(opts["max_evals"])}
-            )
+        if not _go_on(job, state):
             if journal is not None:
                 journal.append({"search": si, "done": True, "stop": state.stop})
             break
+        es = state.es
         X = es.ask()
         phys = [
             [p.to_physical(u) for p, u in zip(params, x[: len(params)], strict=True)] for x in X
@@ -1747,8 +1836,9 @@ def run_search(
         later = sum(1 for k in range(si + 1, len(job.searches)) if k not in clock.finished)
         best = f"{state.best['objective']:.6g}" if state.best else "none feasible yet"
         nfeas = sum(r["feasible"] for r in results)
+        run = f"  run {len(state.runs)}" if len(state.runs) > 1 else ""
         log(
-            f"[{search.name}] search {si + 1}/{len(job.searches)}  gen {state.generation:3d}  "
+            f"[{search.name}] search {si + 1}/{len(job.searches)}{run}  gen {state.generation:3d}  "
             f"evals {state.evaluations:5d}  best {best}  feasible {nfeas}/{len(results)}  "
             f"elapsed {clock.elapsed():.0f} s  left <= {clock.time_for(left):.0f} s (search), "
             f"<= {clock.time_for(left + later * budget):.0f} s (job)"
@@ -1938,6 +2028,8 @@ def _write_outputs(
             "stop": st.stop,
             "feasible": best is not None,
         }
+        if _restarts(job, si):
+            entry["runs"] = [dict(r) for r in st.runs]
         if job.sweep:
             entry["group"] = search.group
             entry["sweep"] = dict(search.sweep)

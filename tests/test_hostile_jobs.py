@@ -161,6 +161,10 @@ JOB_CASES = [
     ("cma-seed-negative", _set("cma/seed", -1), ["cma.seed", "-1"]),
     ("cma-seed-text", _set("cma/seed", "x"), ["cma.seed", "'x'"]),
     ("cma-tolx-negative", _set("cma/tolx", -1.0), ["cma.tolx", "-1"]),
+    ("cma-restarts-negative", _set("cma/restarts", -1), ["cma.restarts", "-1"]),
+    ("cma-restarts-many", _set("cma/restarts", 1000), ["cma.restarts", "1000"]),
+    ("cma-restarts-text", _set("cma/restarts", "x"), ["cma.restarts", "'x'"]),
+    ("search-restarts-negative", _set("search/0/restarts", -2), ["search[0].restarts", "-2"]),
     ("cma-unknown", _set("cma/colour", 1), ["cma.colour"]),
     ("cma-number", _set("cma", 5), ["cma", "5"]),
     (

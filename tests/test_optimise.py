@@ -478,3 +478,47 @@ def test_a_search_may_have_its_own_seed():
     xa_again = _new_strategy(j, 0).ask()
     xb = _new_strategy(j, 1).ask()
     assert np.array_equal(xa, xa_again) and not np.array_equal(xa, xb)
+
+
+def _plateau(task):
+    """A synthetic objective of the physical values (c [N s/m], bp [kg]): exactly flat
+    (1.0) on the plateau 3e4 <= c <= 6e4 around the search's start, a bowl elsewhere
+    whose minimum (0 at c = 9e4, bp = 100 kg) lies outside it."""
+    c, bp = task["x"]
+    f = 1.0 if 3e4 <= c <= 6e4 else 0.5 * ((c - 9e4) / 5e4) ** 2 + 0.1 * (np.log10(bp) - 2) ** 2
+    return {"x": list(task["x"]), "objective": f, "feasible": True, "reason": "", "rms": f}
+
+
+def test_restarts_leave_a_plateau_and_resume_to_the_same_result(tmp_path, monkeypatch):
+    """cma.restarts (IPOP): a search started on a flat plateau stops there at once
+    (pycma: its objective does not change); with restarts it starts again from a random
+    point with twice the population and finds the minimum outside, within the same
+    max_evals; the runs
+    are reported; a job resumed from a checkpoint cut in its second run ends with the
+    same result (the restart is decided again from the replayed strategy)."""
+    import railmj.optimise as opt
+
+    monkeypatch.setattr(opt, "evaluate", _plateau)
+    job = ride_job(max_evals=600, popsize=6, sigma0=0.02)
+    one = run_job(job, tmp_path / "none", workers=1, log=quiet, replay=False)["searches"][0]
+    flat = {"tolfun", "tolflatfitness"}  # pycma's names for "nothing changes any more"
+    assert one["objective"] == 1.0 and flat & set(one["stop"])
+    assert one["evaluations"] < 100 and "runs" not in one
+    job = ride_job(max_evals=600, popsize=6, sigma0=0.02, restarts=3)
+    s = run_job(job, tmp_path / "full", workers=1, log=quiet, replay=False)["searches"][0]
+    runs = s["runs"]
+    assert len(runs) >= 2 and runs[0]["popsize"] == 6 and runs[1]["popsize"] == 12
+    assert flat & set(runs[0]["stop"]) and runs[1]["seed"] == runs[0]["seed"] + 1
+    assert sum(r["evaluations"] for r in runs) == s["evaluations"] <= 600
+    assert s["objective"] < 1e-6  # the bowl's minimum, 0
+    assert s["parameters"]["suspension.lateral.c"]["value"] == pytest.approx(9e4, rel=1e-2)
+    # cut the checkpoint inside the second run, resume
+    lines = (tmp_path / "full" / "checkpoint.jsonl").read_text().splitlines()
+    cut = 1 + runs[0]["evaluations"] // 6 + 2  # header, the first run, two generations
+    assert cut < len(lines) - 1
+    part = tmp_path / "part"
+    part.mkdir()
+    (part / "checkpoint.jsonl").write_text("\n".join(lines[:cut]) + "\n")
+    r = run_job(job, part, workers=1, log=quiet, replay=False, resume=True)["searches"][0]
+    for key in ("objective", "evaluations", "runs", "stop", "parameters"):
+        assert r[key] == s[key], key
