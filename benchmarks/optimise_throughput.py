@@ -6,8 +6,9 @@
    (``SerialExecutor``) and on two worker processes (``ProcessExecutor(2)``). The whole
    measurement runs in a child process started with ``OPENBLAS_NUM_THREADS=1`` (and
    the other BLAS variables of ``railmj.defaults.BLAS_THREAD_VARS``), as the command
-   line sets one BLAS thread per process. Worker pools are warmed up before timing
-   (process start-up is a one-off cost of a job); serial and pool batches alternate;
+   line sets one BLAS thread per process. Both sides evaluate the whole batch once
+   before timing (process start-up is a one-off cost of a job; a short warm-up left one
+   worker cold and the first timed batch ~30 % slow); serial and pool batches alternate;
    medians. Target: speed-up 1 -> 2 workers >= 1.8x for each method.
 2. **Study 1 end to end**: ``railmj optimise optimise/two_axle_ride.toml --no-replay
    --out TMP --workers 1`` and ``--workers 2`` as subprocesses, wall times of
@@ -93,8 +94,11 @@ def inner(reps: int) -> dict:
     try:
         for method, n in (("frequency", 100), ("time", 8)):
             batch = tasks(method, n)
-            pool.map(evaluate, batch[:4])  # warm the workers (imports, compiled vehicle)
-            serial.map(evaluate, batch[:2])
+            # warm both sides on the whole batch (imports, the compiled vehicle, the track,
+            # the kept plans): a short warm-up can leave one worker cold, and the first
+            # timed batch then measures its start, not the throughput
+            pool.map(evaluate, batch)
+            serial.map(evaluate, batch)
             t = {"1": [], "2": []}
             for rep in range(reps):
                 for w in ("1", "2") if rep % 2 == 0 else ("2", "1"):
@@ -112,7 +116,8 @@ def inner(reps: int) -> dict:
 # ----------------------------------------------------------------- the parent's part
 
 
-def study(workers: int, out_dir: str) -> float:
+def study(workers: int, out_dir: str) -> tuple[float, int]:
+    """Wall time of one study 1 run [s] and its evaluations (from its summary)."""
     exe = Path(sys.executable).with_name("railmj")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-c",
                                            "import sys; from railmj.cli import main; "
@@ -125,7 +130,8 @@ def study(workers: int, out_dir: str) -> float:
     if p.returncode != 0:
         raise RuntimeError(f"study 1 on {workers} workers exited {p.returncode}: "
                            f"{p.stderr.strip()[-800:]}")  # fmt: skip
-    return dt
+    summary = json.loads((Path(out_dir) / "summary.json").read_text())
+    return dt, sum(int(r["evaluations"]) for r in summary["searches"])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -166,16 +172,21 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_study:
         print()
         times = {1: [], 2: []}
+        evals = set()
         with tempfile.TemporaryDirectory(prefix="railmj-study1-") as tmp:
             k = 0
             for rep in range(args.study_repeats):
                 for w in (1, 2) if rep % 2 == 0 else (2, 1):
-                    times[w].append(study(w, os.path.join(tmp, f"run{k}")))
+                    dt, n = study(w, os.path.join(tmp, f"run{k}"))
+                    times[w].append(dt)
+                    evals.add(n)
                     k += 1
         m1, m2 = _bench.median(times[1]), _bench.median(times[2])
+        same = "" if len(evals) == 1 else " (NOT the same in every run)"
         print(
             "(2) study 1 end to end (railmj optimise optimise/two_axle_ride.toml --no-replay; "
-            f"3280 evaluations), {args.study_repeats} interleaved runs each:"
+            f"{'/'.join(map(str, sorted(evals)))} evaluations{same}), {args.study_repeats} "
+            "interleaved runs each:"
         )
         for w, v in times.items():
             print(f"  --workers {w}: median {_bench.median(v):6.1f} s  (runs: "
