@@ -9,7 +9,9 @@
    line sets one BLAS thread per process. Both sides evaluate the whole batch once
    before timing (process start-up is a one-off cost of a job; a short warm-up left one
    worker cold and the first timed batch ~30 % slow); serial and pool batches alternate;
-   medians. Target: speed-up 1 -> 2 workers >= 1.8x for each method.
+   medians. Target: speed-up 1 -> 2 workers >= 1.8x for each method. For information,
+   the time-domain batch also on two threads of one process (``ThreadExecutor(2)``,
+   ``railmj optimise --threads``: the runs stepped at once by ``mujoco.rollout``).
 2. **Study 1 end to end**: ``railmj optimise optimise/two_axle_ride.toml --no-replay
    --out TMP --workers 1`` and ``--workers 2`` as subprocesses, wall times of
    ``--study-repeats`` (2) repetitions each, interleaved (1, 2, 2, 1, ...). Target:
@@ -86,25 +88,28 @@ def tasks(method: str, n: int) -> list[dict]:
 
 def inner(reps: int) -> dict:
     """Evaluations per second, 1 and 2 workers, for each method (in this process)."""
-    from railmj.optimise import ProcessExecutor, SerialExecutor, evaluate
+    from railmj.optimise import ProcessExecutor, SerialExecutor, ThreadExecutor, evaluate
 
     serial = SerialExecutor()
     pool = ProcessExecutor(2)
+    threads = ThreadExecutor(2)
     res = {"blas": os.environ.get("OPENBLAS_NUM_THREADS")}
     try:
         for method, n in (("frequency", 100), ("time", 8)):
             batch = tasks(method, n)
-            # warm both sides on the whole batch (imports, the compiled vehicle, the track,
+            # the time domain also on 2 threads of this process (--threads: the runs
+            # stepped at once by mujoco.rollout with the C callback), for information
+            sides = {"1": serial, "2": pool, **({"threads": threads} if method == "time" else {})}
+            # warm every side on the whole batch (imports, the compiled vehicle, the track,
             # the kept plans): a short warm-up can leave one worker cold, and the first
             # timed batch then measures its start, not the throughput
-            pool.map(evaluate, batch)
-            serial.map(evaluate, batch)
-            t = {"1": [], "2": []}
+            for ex in sides.values():
+                ex.map(evaluate, batch)
+            t = {w: [] for w in sides}
             for rep in range(reps):
-                for w in ("1", "2") if rep % 2 == 0 else ("2", "1"):
-                    ex = serial if w == "1" else pool
+                for w in list(sides) if rep % 2 == 0 else list(reversed(sides)):
                     t0 = time.perf_counter()
-                    out = ex.map(evaluate, batch)
+                    out = sides[w].map(evaluate, batch)
                     t[w].append(time.perf_counter() - t0)
             feasible = sum(1 for o in out if o.get("feasible"))
             res[method] = {"n": n, "times": t, "feasible": feasible}
@@ -169,6 +174,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{method:<11}{n:6d}{r['feasible']:9d}{n / t1:16.1f}{n / t2:17.1f}{t1 / t2:10.2f}")
         verdicts.append((f"(1) {method}: speed-up 1 -> 2 workers", t1 / t2, TARGET_SPEEDUP, False,
                          paired, "{:.2f}"))  # fmt: skip
+        if "threads" in r["times"]:
+            tt = _bench.median(r["times"]["threads"])
+            print(f"{'':<11}{'':>6}{'':>9}{'':>16}{n / tt:17.1f}{t1 / tt:10.2f}"
+                  f"   (2 threads of one process, --threads)")  # fmt: skip
     if not args.no_study:
         print()
         times = {1: [], 2: []}
