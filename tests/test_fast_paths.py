@@ -136,6 +136,33 @@ def test_vehicle_table_reuse_equals_a_fresh_load_and_still_checks_values():
             V.load_vehicle_params(None, over(bad))
 
 
+def test_vehicle_table_reuse_tells_the_same_relative_path_in_two_folders(tmp_path, monkeypatch):
+    """The memo of vehicle tables keys a relative data-file path by the folder it is
+    resolved in: the same name in another working directory is another file."""
+    import os
+    import shutil
+
+    import railmj.vehicle as V
+    from railmj.paths import mjcf_path
+
+    src = mjcf_path("two_axle")
+    stamp = 1_700_000_000_000_000_000  # one modification time for both files [ns]
+    for name, mass in (("a", "3.0e4"), ("b", "3.1e4")):  # the same size
+        d = tmp_path / name
+        shutil.copytree(src, d / "veh")
+        f = d / "veh" / "vehicle.toml"
+        text = f.read_text()
+        assert "[carbody]\nmass = 3.0e4" in text
+        f.write_text(text.replace("[carbody]\nmass = 3.0e4", f"[carbody]\nmass = {mass}", 1))
+        os.utime(f, ns=(stamp, stamp))
+    V._TEMPLATES.clear()
+    monkeypatch.chdir(tmp_path / "a")
+    a = V.load_vehicle_params("veh/vehicle.toml")
+    monkeypatch.chdir(tmp_path / "b")
+    b = V.load_vehicle_params("veh/vehicle.toml")
+    assert (a["carbody"]["mass"], b["carbody"]["mass"]) == (3.0e4, 3.1e4)
+
+
 def _direct_frf(lin, f, component):
     """``C (jw - A)^-1 (B0 + jw B1) + D0 + jw D1`` with the delays, one solve per
     frequency: the definition, written out independently of ``frf``."""
