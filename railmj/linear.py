@@ -628,29 +628,31 @@ def _modal_response(w, phase, lam, CV, WB0, WB1, idx, cols) -> np.ndarray:
     jw = 1j * w[:, None]
     up, real = lam.imag > 0, lam.imag == 0
     lp = lam[up]
-    # a pair's numerator: r / (jw - l) + conj(r) / (jw - conj l)
-    #   = (2 Re r jw - 2 Re(r conj l)) / ((jw)^2 - 2 Re l jw + |l|^2)
-    coef = []
-    for R in (R0, R1) if has_rate else (R0,):
-        Rp = R[:, up, :]
-        coef += [2.0 * Rp.real, -2.0 * (Rp * np.conj(lp)[None, :, None]).real]
-    co = np.concatenate([c.transpose(1, 0, 2).reshape(lp.size, -1) for c in coef], axis=1)
-    # 1 / D = (Dr - j Di) / (Dr^2 + Di^2), D = Dr + j Di; in place (the arrays are
-    # large enough for memory traffic to matter)
-    Dr = (lp.real**2 + lp.imag**2)[None, :] - (w * w)[:, None]
-    Di = np.multiply.outer(w, -2.0 * lp.real)
-    den = Dr * Dr
-    den += Di * Di
-    Dr /= den
-    Di /= den
-    S = np.empty((w.size, co.shape[1]), dtype=complex)  # (nf, ncoef * nout * nin)
-    S.real = Dr @ co
-    S.imag = -(Di @ co)
-    S = S.reshape(w.size, len(coef), nout, nin)
     jw3 = jw[:, :, None]
-    G = jw3 * S[:, 0] + S[:, 1]  # (a jw + b) / D of B0
-    if has_rate:
-        G += jw3 * (jw3 * S[:, 2] + S[:, 3])
+    G = np.zeros((w.size, nout, nin), dtype=complex)
+    if lp.size:
+        # a pair's numerator: r / (jw - l) + conj(r) / (jw - conj l)
+        #   = (2 Re r jw - 2 Re(r conj l)) / ((jw)^2 - 2 Re l jw + |l|^2)
+        coef = []
+        for R in (R0, R1) if has_rate else (R0,):
+            Rp = R[:, up, :]
+            coef += [2.0 * Rp.real, -2.0 * (Rp * np.conj(lp)[None, :, None]).real]
+        co = np.concatenate([c.transpose(1, 0, 2).reshape(lp.size, -1) for c in coef], axis=1)
+        # 1 / D = (Dr - j Di) / (Dr^2 + Di^2), D = Dr + j Di; in place (the arrays are
+        # large enough for memory traffic to matter)
+        Dr = (lp.real**2 + lp.imag**2)[None, :] - (w * w)[:, None]
+        Di = np.multiply.outer(w, -2.0 * lp.real)
+        den = Dr * Dr
+        den += Di * Di
+        Dr /= den
+        Di /= den
+        S = np.empty((w.size, co.shape[1]), dtype=complex)  # (nf, ncoef * nout * nin)
+        S.real = Dr @ co
+        S.imag = -(Di @ co)
+        S = S.reshape(w.size, len(coef), nout, nin)
+        G += jw3 * S[:, 0] + S[:, 1]  # (a jw + b) / D of B0
+        if has_rate:
+            G += jw3 * (jw3 * S[:, 2] + S[:, 3])
     if np.any(real):
         Q = 1.0 / (jw - lam[real].real[None, :])  # (nf, nreal)
         G += np.einsum("fm,omi->foi", Q, R0[:, real, :])

@@ -266,3 +266,50 @@ def test_a_kept_native_plan_is_used_only_while_it_reads_the_current_tables():
     other._copied = True  # as if an array had needed a copy
     assert not other.reads(ft, d)
     assert not kept.reads(ft, type(d)(veh.model))  # another MjData
+
+
+def _state_space(A, B0):
+    from railmj.linear import VehicleStateSpace
+
+    n = A.shape[0]
+    B = np.zeros((n, 3))
+    B[:, 0] = B0
+    C = np.zeros((1, n))
+    C[0, 0] = 1.0
+    z = np.zeros((1, 3))
+    return VehicleStateSpace(
+        A, B, np.zeros((n, 3)), C, z, z, [f"x{i}" for i in range(n)], ["ya1", "zv1", "cl1"],
+        ["y"], np.zeros(3), ["lateral", "vertical", "cross_level"], 10.0,
+    )  # fmt: skip
+
+
+def test_frf_of_real_modes_only_and_of_a_defective_matrix():
+    """The modal sum with real eigenvalues only (no pairs), and the fallback to direct
+    solves for a defective A (a Jordan block: no eigenvector basis), both against the
+    closed forms: y = x0 with x0' = -x0 + x1 (+ 2 x0 below), x1' = -x1 + u."""
+    w = 2 * np.pi * np.array([0.05, 0.3, 1.0, 7.0])
+    s = 1j * w
+    jordan = _state_space(np.array([[-1.0, 1.0], [0.0, -1.0]]), [0.0, 1.0])
+    assert not jordan.modal  # V^-1 does not exist to working precision
+    np.testing.assert_allclose(jordan.frf(w / (2 * np.pi))[:, 0], 1 / (s + 1) ** 2, rtol=1e-12)
+    real = _state_space(np.array([[-3.0, 1.0], [0.0, -1.0]]), [0.0, 1.0])
+    assert real.modal and np.all(real.eig()[0].imag == 0)
+    np.testing.assert_allclose(real.frf(w / (2 * np.pi))[:, 0], 1 / ((s + 3) * (s + 1)),
+                               rtol=1e-12)  # fmt: skip
+
+
+def test_direct_solves_equal_the_modal_frf_of_a_vehicle():
+    """The direct-solve path (what an ill-conditioned vehicle gets) and the modal path
+    give the same FRF for a well-conditioned one (to 1e-9 of the largest response)."""
+    from railmj.linear import linearise, vehicle_at
+    from railmj.vehicle import load_vehicle_params
+
+    lat = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+    lin = linearise(vehicle_at(load_vehicle_params(None, {"suspension": {"lateral": lat}}), 31.0))
+    f = np.geomspace(0.05, 40.0, 200)
+    modal = lin.frf(f, component="lateral")
+    assert lin.modal
+    lin._modal_cache = ()  # as if the eigenvector check had failed
+    direct = lin.frf(f, component="lateral")
+    assert not lin.modal
+    np.testing.assert_allclose(direct, modal, rtol=0, atol=1e-9 * np.abs(modal).max())
