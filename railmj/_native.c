@@ -496,7 +496,8 @@ static PyObject *py_profile_points(PyObject *self, PyObject *args) {
  * -> None: the linear analysis's central differences of the accelerations and the
  * activation rates over the n entries of one block of the state (vec: the address of
  * d->qpos, d->qvel or d->act), done in C: for each entry i, vec[i] = +step, then -step,
- * each followed by forward(m, d, skip, 0) (MuJoCo's mj_forwardSkip, at time 0), and
+ * each followed by forward(m, d, skip, 1) (MuJoCo's mj_forwardSkip without the sensors,
+ * at time 0), and
  * column i of out (rows nv + na, leading dimension ld) = (f+ - f-) / (2 step); vec[i]
  * back at 0. The same operations in the same order as the Python loop of
  * railmj.linear, so the same bits. */
@@ -520,12 +521,12 @@ static PyObject *py_central_columns(PyObject *self, PyObject *args) {
   for (long long i = 0; i < n; i++) {
     v[i] = step;
     *t = 0.0;
-    forward((const void *)(intptr_t)m, (void *)(intptr_t)d, (int)skip, 0);
+    forward((const void *)(intptr_t)m, (void *)(intptr_t)d, (int)skip, 1);
     for (long long r = 0; r < nv; r++) fp[r] = qa[r];
     for (long long r = 0; r < na; r++) fp[nv + r] = ad[r];
     v[i] = -step;
     *t = 0.0;
-    forward((const void *)(intptr_t)m, (void *)(intptr_t)d, (int)skip, 0);
+    forward((const void *)(intptr_t)m, (void *)(intptr_t)d, (int)skip, 1);
     for (long long r = 0; r < nv; r++) o[r * ld + i] = (fp[r] - qa[r]) / h2;
     for (long long r = 0; r < na; r++) o[(nv + r) * ld + i] = (fp[nv + r] - ad[r]) / h2;
     v[i] = 0.0;

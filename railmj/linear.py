@@ -505,9 +505,10 @@ class _Linearisation:
             # the accelerations and activation rates at the state now in ``d``; ``skip``:
             # the stages whose inputs equal the last call's (a velocity or activation
             # column leaves the positions as they were, an input column the positions
-            # and velocities) are not recomputed
+            # and velocities) are not recomputed; nor are the sensors (the outputs come
+            # from railmj's output model)
             d.time = 0.0
-            mujoco.mj_forwardSkip(m, d, skip, 0)
+            mujoco.mj_forwardSkip(m, d, skip, 1)
             out = np.empty(nva)
             out[:nv] = qacc
             out[nv:] = act_dot
@@ -658,7 +659,7 @@ def _modal_response(w, phase, lam, CV, WB0, WB1, idx, cols) -> np.ndarray:
         G += np.einsum("fm,omi->foi", Q, R0[:, real, :])
         if has_rate:
             G += jw3 * np.einsum("fm,omi->foi", Q, R1[:, real, :])
-    return np.einsum("foi,fi->fo", G, phase)
+    return (G * phase[:, None, :]).sum(axis=2)
 
 
 def linearise(
