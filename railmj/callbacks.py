@@ -4,6 +4,12 @@
 installs them inside :func:`control_callback`, which restores the previous callback on
 exit, even on error, so two simulations never see each other's forces.
 
+The C force callback (:func:`native_callback`) is one function for every run: it finds
+each run's plan by its MjData. Native runs therefore share its installation: the first
+to enter installs it, the last to leave restores what was there, and runs on several
+threads step at once. A Python callback (:func:`control_callback`) waits until no
+native run is in progress and keeps the others out while its block lasts.
+
 ``mjcb_control`` runs inside every ``mj_forward`` — at each RK4 stage — after positions
 and velocities (tendon lengths and velocities included) and before actuation, which is
 where railmj evaluates state- and time-dependent forces (wheel–rail contact, track
@@ -21,14 +27,16 @@ import numpy as np
 
 from railmj.errors import SimulationError
 
-__all__ = ["NetworkControls", "control_callback", "native_batch", "native_callback"]
+__all__ = ["NetworkControls", "control_callback", "native_callback"]
 
-_LOCK = threading.Lock()
+_COND = threading.Condition()  # guards the installed mjcb_control and the count below
+_NATIVE = {"users": 0, "prev": None}  # native blocks in progress; what they replaced
 
 
 @contextmanager
 def control_callback(fn: Callable[[mujoco.MjModel, mujoco.MjData], None]) -> Iterator[None]:
-    """Install ``fn`` as ``mjcb_control`` for the duration of the ``with`` block.
+    """Install ``fn`` as ``mjcb_control`` for the duration of the ``with`` block (once no
+    native run is in progress; none starts before the block ends).
 
     A Python exception raised inside the callback cannot cross MuJoCo's C code, so it is
     stored and re-raised when the block exits (MuJoCo prints it and continues
@@ -44,7 +52,8 @@ def control_callback(fn: Callable[[mujoco.MjModel, mujoco.MjData], None]) -> Ite
         except BaseException as exc:  # noqa: BLE001 - re-raised on exit
             errors.append(exc)
 
-    with _LOCK:
+    with _COND:
+        _COND.wait_for(lambda: _NATIVE["users"] == 0)
         prev = mujoco.get_mjcb_control()
         mujoco.set_mjcb_control(wrapped)
         try:
@@ -59,46 +68,48 @@ def control_callback(fn: Callable[[mujoco.MjModel, mujoco.MjData], None]) -> Ite
 
 
 @contextmanager
-def native_callback(plan) -> Iterator[None]:
-    """Install the C force callback (:mod:`railmj.native`) with ``plan`` registered for
-    its MjData, for the duration of the ``with`` block (restored and unregistered on
-    exit, even on error)."""
+def _native_installed(plans) -> Iterator[None]:
+    """The C callback installed (shared with every other native block) and ``plans``
+    registered, for the duration of the ``with`` block."""
     from railmj.native import callback
 
     fn = callback()
-    with _LOCK:
-        prev = mujoco.get_mjcb_control()
-        plan.register()
-        mujoco.set_mjcb_control(fn)
-        try:
-            yield
-        finally:
-            mujoco.set_mjcb_control(prev)
-            plan.unregister()
-
-
-@contextmanager
-def native_batch(runs) -> Iterator[None]:
-    """The C force callback for several runs at once: ``runs`` is a list of
-    ``(ForceTables, MjData)``, each registered for its MjData (so threads may step them
-    concurrently), all unregistered on exit."""
-    from railmj.native import NativeForces, callback
-
-    plans = [NativeForces.from_tables(ft, d) for ft, d in runs]
-    fn = callback()
-    with _LOCK:
-        prev = mujoco.get_mjcb_control()
-        done = []
+    done = []
+    with _COND:
+        if _NATIVE["users"] == 0:
+            _NATIVE["prev"] = mujoco.get_mjcb_control()
+            mujoco.set_mjcb_control(fn)
+        _NATIVE["users"] += 1
         try:
             for plan in plans:
                 plan.register()
                 done.append(plan)
-            mujoco.set_mjcb_control(fn)
-            yield
-        finally:
-            mujoco.set_mjcb_control(prev)
-            for plan in done:
-                plan.unregister()
+        except BaseException:
+            _release(done)
+            raise
+    try:
+        yield
+    finally:
+        with _COND:
+            _release(done)
+
+
+def _release(plans) -> None:
+    # under _COND: unregister, and restore the previous callback after the last user
+    for plan in plans:
+        plan.unregister()
+    _NATIVE["users"] -= 1
+    if _NATIVE["users"] == 0:
+        mujoco.set_mjcb_control(_NATIVE["prev"])
+        _NATIVE["prev"] = None
+        _COND.notify_all()
+
+
+def native_callback(plan):
+    """The C force callback (:mod:`railmj.native`) with ``plan`` registered for its
+    MjData, for the duration of the ``with`` block (unregistered on exit, even on error;
+    the callback stays installed while other native runs use it)."""
+    return _native_installed([plan])
 
 
 class NetworkControls:

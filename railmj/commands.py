@@ -417,8 +417,9 @@ def register_optimise(sub) -> None:
     o.add_argument(
         "--threads",
         action="store_true",
-        help="evaluate each population in this process, its time-domain runs stepped at "
-        "once on --workers threads (native force path) instead of worker processes",
+        help="evaluate each population in this process, its time-domain runs built and "
+        "stepped at once on --workers threads (native force path) instead of worker "
+        "processes",
     )
     o.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.jsonl")
     o.add_argument(

@@ -208,9 +208,10 @@ def _forward_skip() -> int | None:
     """Address of ``mj_forwardSkip`` in the MuJoCo library the bindings run, or None.
 
     The library file beside the bindings is opened by ctypes; it counts as the same
-    library only if its ``mjcb_control`` is the one ``mujoco.set_mjcb_control`` sets
-    (checked once, with the native callback installed: by the caller, or here while no
-    callback is), so a call through the address runs the callbacks a run installs."""
+    library only if its ``mjcb_control`` holds the native callback while a native run
+    has installed it (the caller's block: checked once, then kept), so a call through
+    the address runs the callbacks a run installs. Outside such a block the answer is
+    None, and asked again next time."""
     if _FORWARD_SKIP:
         return _FORWARD_SKIP[0]
     import glob
@@ -229,18 +230,11 @@ def _forward_skip() -> int | None:
     except (IndexError, OSError, AttributeError, ValueError):
         _FORWARD_SKIP.append(None)
         return None
-    ours = _module().callback_address()
-    if mujoco.get_mjcb_control() is None:
-        mujoco.set_mjcb_control(callback())
-        try:
-            same = slot.value == ours
-        finally:
-            mujoco.set_mjcb_control(None)
-    elif slot.value == ours:
-        same = True
-    else:
-        return None  # another callback is installed: cannot tell now, ask again later
-    _FORWARD_SKIP.append(int(fn) if same and fn else None)
+    if slot.value != _module().callback_address():
+        # not inside a native block, or another copy of the library: no answer now
+        # (the caller runs its own loop), asked again next time
+        return None
+    _FORWARD_SKIP.append(int(fn) if fn else None)
     return _FORWARD_SKIP[0]
 
 

@@ -452,7 +452,7 @@ def _stop_message(veh: Vehicle, ft) -> str:
     return f"run stopped at t = {t:.4f} s, wheelset {ws.name} ({', '.join(ws.wheels)}): {msg}"
 
 
-def _step(pr: PreparedRun, d: mujoco.MjData, ft, path: str, installed=None):
+def _step(pr: PreparedRun, d: mujoco.MjData, ft, path: str):
     """Step the run with ``mujoco.rollout`` in chunks; return positions, velocities and
     sensor data at the start of every step (n, ...) and the wall time of the stepping.
 
@@ -479,10 +479,8 @@ def _step(pr: PreparedRun, d: mujoco.MjData, ft, path: str, installed=None):
     watch = np.array([iq + veh.qadr(j) for j in lateral])
     badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
     what = f"(speed {veh.speed} m/s, dt {dt} s, {mujoco.mjtIntegrator(m.opt.integrator).name})"
-    if installed is None:
-        installed = installed_forces(ft, d, path)
     t0 = time.perf_counter()
-    with installed:
+    with installed_forces(ft, d, path):
         a = 0
         while a < n:
             b = min(n, a + CHUNK_STEPS)
@@ -606,53 +604,31 @@ def _result(pr: PreparedRun, path: str, qpos, qvel, sens, wall) -> RunResult:
 
 
 def simulate_many(configs, threads: int | None = None) -> list:
-    """Run several configs, stepping them at once on ``threads`` threads (default: all
-    cores) when the native force path is available (``mujoco.rollout`` releases the
-    GIL and the C callback needs none); otherwise one after the other.
+    """Run several configs at once on ``threads`` threads (default: all cores) when the
+    native force path is available: each thread builds its run, checks its time step and
+    steps it (``mujoco.rollout`` releases the GIL and the C callback, shared by every
+    native run, needs none); otherwise one after the other.
 
     Returns one entry per config: its :class:`RunResult`, or the
     :class:`~railmj.errors.RailmjError` it ended with (bad input, divergence).
     """
     import os
     from concurrent.futures import ThreadPoolExecutor
-    from contextlib import nullcontext
 
     from railmj import native
-    from railmj.callbacks import native_batch
     from railmj.errors import RailmjError
-    from railmj.forces import force_tables
 
-    out: list = [None] * len(configs)
-    jobs = []
-    for i, c in enumerate(configs):
+    def one(config):
         try:
-            pr = prepare_run(c)
-            ft = force_tables(pr.vehicle, pr.table)
-            jobs.append((i, pr, ft, _start(pr)))
+            return simulate(config)
         except RailmjError as exc:
-            out[i] = exc
+            return exc
+
     threads = threads or os.cpu_count() or 1
-    if threads == 1 or not native.available() or not all(ft.native for _, _, ft, _ in jobs):
-        for i, pr, ft, d in jobs:
-            path = _force_path("auto", ft)
-            try:
-                out[i] = _result(pr, path, *_step(pr, d, ft, path))
-            except RailmjError as exc:
-                out[i] = exc
-        return out
-
-    def one(job):
-        i, pr, ft, d = job
-        try:
-            return i, _result(pr, "native", *_step(pr, d, ft, "native", nullcontext()))
-        except RailmjError as exc:
-            return i, exc
-
-    with native_batch([(ft, d) for _, _, ft, d in jobs]):
-        with ThreadPoolExecutor(threads) as pool:
-            for i, res in pool.map(one, jobs):
-                out[i] = res
-    return out
+    if threads == 1 or len(configs) < 2 or not native.available():
+        return [one(c) for c in configs]
+    with ThreadPoolExecutor(min(threads, len(configs))) as pool:
+        return list(pool.map(one, configs))
 
 
 def simulate(config: Mapping | RunConfig, fast: bool = True, force: str = "auto") -> RunResult:

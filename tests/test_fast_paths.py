@@ -313,3 +313,37 @@ def test_direct_solves_equal_the_modal_frf_of_a_vehicle():
     direct = lin.frf(f, component="lateral")
     assert not lin.modal
     np.testing.assert_allclose(direct, modal, rtol=0, atol=1e-9 * np.abs(modal).max())
+
+
+def test_runs_on_threads_equal_runs_one_after_the_other():
+    """simulate_many on threads (each thread builds, checks the time step of and steps
+    its run; the native runs share the C callback's installation) gives every run's
+    signals to the last bit, keeps a bad config's error in its place, and runs a
+    Python-path config (linear contact with a flange spring) among them without mixing
+    the callbacks."""
+    from railmj import native
+    from railmj.errors import RailmjError
+    from railmj.simulate import simulate_many
+
+    if not native.available():
+        pytest.skip(f"native path off: {native.reason_unavailable()}")
+    base = {
+        "track": {"kind": "random", "seed": 2, "length": 200.0},
+        "simulation": {"speed": 30.0, "duration": 1.5, "settle": 0.5},
+    }
+    lats = [{"layout": "Ly1", "Ky": 2.555e5, "c": c} for c in (8e3, 1.2e4, 1.6e4)]
+    lats.append({"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0})
+    configs = [{**base, "vehicle": {"suspension": {"lateral": lat}}} for lat in lats]
+    configs.insert(2, {**base, "vehicle": {"suspension": {"lateral": {"layout": "Ly1", "c": -1}}}})
+    configs.append({**base, "vehicle": {"contact": {"flange_stiffness": 1e7}}})  # Python path
+    serial = simulate_many(configs, threads=1)
+    threaded = simulate_many(configs, threads=3)
+    assert isinstance(serial[2], RailmjError) and isinstance(threaded[2], RailmjError)
+    assert str(serial[2]) == str(threaded[2])
+    assert serial[-1].force_path == threaded[-1].force_path == "numpy"
+    for a, b in zip(serial, threaded, strict=True):
+        if isinstance(a, RailmjError):
+            continue
+        assert a.timestep == b.timestep
+        for name in ("a_y@cog", "y1", "psi2"):
+            np.testing.assert_array_equal(a.signal(name), b.signal(name), err_msg=name)
