@@ -115,50 +115,67 @@ def _addr(a: np.ndarray) -> int:
     return int(a.ctypes.data)
 
 
+#: the ForceTables arrays a plan points to: attribute -> (dtype, name in messages); the
+#: profile contact's node tables (``ft.prof_tab``, a list) come on top
+_PLAN_ARRAYS = {
+    "dofs": (np.int64, "load_dofs"),
+    "F": (np.float64, "load_tab"),
+    "ws_idx": (np.int64, "ws_idx"),
+    "ws_par": (np.float64, "ws_par"),
+    "ws_tab": (np.float64, "ws_tab"),
+    "ctl_act": (np.int64, "ctl_act"),
+    "ctl_ten": (np.int64, "ctl_ten"),
+    "ws_kind": (np.int64, "ws_kind"),
+    "prof_par": (np.float64, "prof_par"),
+    "box_ws": (np.int64, "box_ws"),
+    "box_par": (np.float64, "box_par"),
+    "box_tab": (np.float64, "box_tab"),
+    "term": (np.int64, "term"),
+    "term_coef": (np.float64, "term_coef"),
+    "status": (np.float64, "status"),
+}
+#: arrays the caller changes in place while the plan is registered: never copied
+_LIVE = ("load_tab", "ws_tab", "box_tab", "status")
+
+
+def _plan_sources(ft) -> list:
+    """The arrays of ``ft`` a plan of it reads, in one order."""
+    return [getattr(ft, a) for a in _PLAN_ARRAYS] + [t for t in ft.prof_tab if t is not None]
+
+
 class NativeForces:
     """The plan of one run on one MjData; ``register()``/``unregister()`` it around the
     stepping (the arrays it points to are kept alive by this object)."""
 
     def __init__(self, d: mujoco.MjData, ft):
         self.d = d
-        self._sources: list = []  # ft's arrays, each as the plan found it
+        self._sources = _plan_sources(ft)  # ft's arrays as the plan found them
         self._copied = False
 
         # the C code reads these arrays live: a caller may change their values in place
         # (the linear analysis writes its inputs so), not their shapes
         def keep(a, dtype, name):
             out = np.ascontiguousarray(a, dtype=dtype)
-            if out is not a and name in ("load_tab", "ws_tab", "box_tab", "status"):
+            if out is not a and name in _LIVE:
                 raise ValueError(f"native plan: {name} must be C-contiguous {dtype.__name__}")
-            self._sources.append(a)
             self._copied |= out is not a
             return out
 
         nws = ft.ws_idx.shape[0]
-        ld = keep(ft.dofs, np.int64, "load_dofs")
-        lt = keep(ft.F, np.float64, "load_tab")
-        wi = keep(ft.ws_idx, np.int64, "ws_idx")
-        wp = keep(ft.ws_par, np.float64, "ws_par")
-        wt = keep(ft.ws_tab, np.float64, "ws_tab")
-        ca = keep(ft.ctl_act, np.int64, "ctl_act")
-        ct = keep(ft.ctl_ten, np.int64, "ctl_ten")
-        wk = keep(ft.ws_kind, np.int64, "ws_kind")
-        pp = keep(ft.prof_par, np.float64, "prof_par")
+        k = {a: keep(getattr(ft, a), dtype, name) for a, (dtype, name) in _PLAN_ARRAYS.items()}
+        ld, lt, wi, wp, wt = k["dofs"], k["F"], k["ws_idx"], k["ws_par"], k["ws_tab"]
+        ca, ct, wk, pp = k["ctl_act"], k["ctl_ten"], k["ws_kind"], k["prof_par"]
+        bw, bp, bt = k["box_ws"], k["box_par"], k["box_tab"]
+        tr, tc, st = k["term"], k["term_coef"], k["status"]
         tabs = [None if t is None else keep(t, np.float64, "prof_tab") for t in ft.prof_tab]
         pt = np.array([0 if t is None else _addr(t) for t in tabs], dtype=np.int64)
-        bw = keep(ft.box_ws, np.int64, "box_ws")
-        bp = keep(ft.box_par, np.float64, "box_par")
-        bt = keep(ft.box_tab, np.float64, "box_tab")
-        tr = keep(ft.term, np.int64, "term")
-        tc = keep(ft.term_coef, np.float64, "term_coef")
-        st = keep(ft.status, np.float64, "status")
         nmax = int(ft.nmax)
         self._scalars = (float(ft.inv_half), nmax)
         if lt.shape != (nmax + 1, ld.size) or wt.shape != (nmax + 1, 6 * nws):
             raise ValueError("native plan: table shapes do not match")
         if bt.shape != (nmax + 1, 2 * bw.size) or pp.shape[0] != nws or wk.size != nws:
             raise ValueError("native plan: contact table shapes do not match")
-        self.keep = [ld, lt, wi, wp, wt, ca, ct, wk, pp, pt, bw, bp, bt, tr, tc, st, *tabs]
+        self.keep = [*k.values(), pt, *tabs]
         plan = np.zeros(31, dtype=np.int64)
         plan[0] = _module().PLAN_VERSION
         plan[1] = d._address
@@ -181,9 +198,7 @@ class NativeForces:
         changes made in place reach the C code), so it can be used again."""
         if d is not self.d or self._copied:
             return False
-        now = [ft.dofs, ft.F, ft.ws_idx, ft.ws_par, ft.ws_tab, ft.ctl_act, ft.ctl_ten]
-        now += [ft.ws_kind, ft.prof_par, *(t for t in ft.prof_tab if t is not None)]
-        now += [ft.box_ws, ft.box_par, ft.box_tab, ft.term, ft.term_coef, ft.status]
+        now = _plan_sources(ft)
         same = len(now) == len(self._sources) and all(
             a is b for a, b in zip(now, self._sources, strict=True)
         )
