@@ -87,3 +87,37 @@ def exit_code(all_met: bool, argv=None) -> int:
     """1 if ``--check`` was given and a target was missed, else 0."""
     argv = sys.argv[1:] if argv is None else argv
     return 1 if ("--check" in argv and not all_met) else 0
+
+
+def bare_data(m):
+    """A fresh MjData of ``m`` at its keyframe (or rest), every dof moving at 1 mm/s (so
+    a constraint solver iterates as in a run), for stepping with no callback."""
+    import mujoco
+
+    if mujoco.get_mjcb_control() is not None:
+        raise RuntimeError("an mjcb_control callback is installed; the bare model needs none")
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0) if m.nkey else mujoco.mj_resetData(m, d)
+    d.qvel[:] = 1e-3  # moving: the constraint solver iterates as in a run
+    return d
+
+
+def rollout_seconds(m, nstep: int) -> float:
+    """Wall time [s] of one ``mujoco.rollout`` of ``m`` for ``nstep`` steps from
+    :func:`bare_data` (states and sensors recorded into preallocated arrays, as a run
+    does)."""
+    import time
+
+    import mujoco
+    import mujoco.rollout
+    import numpy as np
+
+    d = bare_data(m)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    x0 = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, x0, spec)
+    state = np.empty((1, nstep, x0.size))
+    sens = np.empty((1, nstep, m.nsensordata))
+    t0 = time.perf_counter()
+    mujoco.rollout.rollout(m, d, x0[None], nstep=nstep, state=state, sensordata=sens)
+    return time.perf_counter() - t0

@@ -44,9 +44,8 @@ import sys
 import time
 from pathlib import Path
 
-import _bench  # noqa: F401  (one BLAS thread; before NumPy)
+import _bench  # first: one BLAS thread, before NumPy
 import mujoco
-import mujoco.rollout
 import numpy as np
 import scipy.fft
 
@@ -145,20 +144,6 @@ def floor_model(m) -> mujoco.MjModel:
     )
 
 
-def rollout_floor(m, n: int) -> float:
-    """Wall time of ``mujoco.rollout`` of ``floor_model(m)`` for n steps (states kept)."""
-    fm = floor_model(m)
-    d = mujoco.MjData(fm)
-    d.qvel[:] = 1e-3
-    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    s0 = np.empty((1, mujoco.mj_stateSize(fm, spec)))
-    mujoco.mj_getState(fm, d, s0[0], spec)
-    out = np.empty((1, n, s0.shape[1]))
-    t0 = time.perf_counter()
-    mujoco.rollout.rollout(fm, d, s0, nstep=n, state=out)
-    return time.perf_counter() - t0
-
-
 def part_a(repeats: int) -> list[tuple]:
     cfg = load_toml(ROOT / "examples" / "ride.toml")
     pr = prepare_run(cfg)
@@ -181,7 +166,7 @@ def part_a(repeats: int) -> list[tuple]:
         "railmj": railmj_run,
         "rk4": lambda: peer(rk4_stages),
         "map": lambda: peer(rk4_map),
-        "floor": lambda: rollout_floor(veh.model, n),
+        "floor": lambda: _bench.rollout_seconds(floor_model(veh.model), n),
     }
     out = {k: f() for k, f in runs.items()}  # warm-up; results kept for the comparison
     times = {k: [] for k in runs}

@@ -37,10 +37,8 @@ import argparse
 import sys
 import time
 
-import _bench  # noqa: F401  (one BLAS thread; before NumPy)
+import _bench  # first: one BLAS thread, before NumPy
 import mujoco
-import mujoco.rollout
-import numpy as np
 
 from railmj.errors import RailmjError
 from railmj.simulate import PreparedRun, prepare_run, run_prepared
@@ -77,19 +75,10 @@ def profiles(law: str) -> dict:
     return {"kind": "profiles", "profiles": {"law": law}}
 
 
-def _bare_data(m: mujoco.MjModel) -> mujoco.MjData:
-    if mujoco.get_mjcb_control() is not None:
-        raise RuntimeError("an mjcb_control callback is installed; the bare model needs none")
-    d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, 0) if m.nkey else mujoco.mj_resetData(m, d)
-    d.qvel[:] = 1e-3  # moving: the constraint solver iterates as in a run
-    return d
-
-
 def bare_loop(pr: PreparedRun, nstep: int) -> float:
     """Wall time [s] of ``nstep`` plain ``mj_step`` calls from Python."""
     m = pr.vehicle.model
-    d = _bare_data(m)
+    d = _bench.bare_data(m)
     step = mujoco.mj_step
     t0 = time.perf_counter()
     for _ in range(nstep):
@@ -100,16 +89,7 @@ def bare_loop(pr: PreparedRun, nstep: int) -> float:
 def bare_rollout(pr: PreparedRun, nstep: int) -> float:
     """Wall time [s] of one ``mujoco.rollout`` of ``nstep`` steps (states and sensors
     recorded into preallocated arrays, as a run does)."""
-    m = pr.vehicle.model
-    d = _bare_data(m)
-    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    x0 = np.empty(mujoco.mj_stateSize(m, spec))
-    mujoco.mj_getState(m, d, x0, spec)
-    state = np.empty((1, nstep, x0.size))
-    sens = np.empty((1, nstep, m.nsensordata))
-    t0 = time.perf_counter()
-    mujoco.rollout.rollout(m, d, x0[None], nstep=nstep, state=state, sensordata=sens)
-    return time.perf_counter() - t0
+    return _bench.rollout_seconds(pr.vehicle.model, nstep)
 
 
 def full(pr: PreparedRun) -> tuple[float, float, str]:
