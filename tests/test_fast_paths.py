@@ -5,6 +5,9 @@ import pytest
 
 from railmj.simulate import simulate
 
+#: a two-axle Ly6 lateral suspension (inerters, so flywheels and equalities in the model)
+LY6 = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+
 
 @pytest.mark.parametrize(
     "track",
@@ -23,7 +26,7 @@ from railmj.simulate import simulate
     "lateral",
     [
         {"layout": "Ly1", "Ky": 2.555e5, "c": 1.51e4},
-        {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0},
+        LY6,
     ],
 )
 def test_plain_float_callback_equals_numpy_path(track, lateral):
@@ -76,8 +79,7 @@ def test_chunked_stepping_equals_one_rollout(monkeypatch):
     import railmj.simulate as sim
 
     cfg = {
-        "vehicle": {"suspension": {"lateral": {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5,
-                                               "c": 2.5e4, "b": 3000.0, "bp": 300.0}}},
+        "vehicle": {"suspension": {"lateral": dict(LY6)}},
         "track": {"kind": "random", "seed": 4, "length": 200.0},
         "simulation": {"speed": 25.0, "duration": 2.0, "settle": 0.5},
     }  # fmt: skip
@@ -191,7 +193,7 @@ def test_modal_frf_equals_direct_solves(name):
     if name == "four-axle":
         params = load_vehicle_params(None, {}, "four-axle")
     else:
-        lat = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+        lat = dict(LY6)
         params = load_vehicle_params(None, {"suspension": {"lateral": lat}})
     lin = linearise(vehicle_at(params, 33.0))
     lam = lin.eig()[0]
@@ -216,7 +218,7 @@ def test_c_difference_loop_equals_the_python_loop():
 
     if not native.available():
         pytest.skip(f"native path off: {native.reason_unavailable()}")
-    lat = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+    lat = dict(LY6)
     for params in (
         load_vehicle_params(None, {"suspension": {"lateral": lat}}),
         load_vehicle_params(None, {"contact": {"kind": "profiles"}}, "four-axle"),
@@ -304,7 +306,7 @@ def test_direct_solves_equal_the_modal_frf_of_a_vehicle():
     from railmj.linear import linearise, vehicle_at
     from railmj.vehicle import load_vehicle_params
 
-    lat = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+    lat = dict(LY6)
     lin = linearise(vehicle_at(load_vehicle_params(None, {"suspension": {"lateral": lat}}), 31.0))
     f = np.geomspace(0.05, 40.0, 200)
     modal = lin.frf(f, component="lateral")
@@ -332,7 +334,7 @@ def test_runs_on_threads_equal_runs_one_after_the_other():
         "simulation": {"speed": 30.0, "duration": 1.5, "settle": 0.5},
     }
     lats = [{"layout": "Ly1", "Ky": 2.555e5, "c": c} for c in (8e3, 1.2e4, 1.6e4)]
-    lats.append({"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0})
+    lats.append(dict(LY6))
     configs = [{**base, "vehicle": {"suspension": {"lateral": lat}}} for lat in lats]
     configs.insert(2, {**base, "vehicle": {"suspension": {"lateral": {"layout": "Ly1", "c": -1}}}})
     configs.append({**base, "vehicle": {"contact": {"flange_stiffness": 1e7}}})  # Python path
