@@ -1,7 +1,7 @@
 """Helpers shared by the benchmark scripts (not a benchmark itself).
 
 Importing this module sets one BLAS thread per process (``OPENBLAS_NUM_THREADS`` and
-the others of :data:`railmj.defaults.BLAS_THREAD_VARS`, unless the user set them), as
+the others of :data:`railmj.core.constants.BLAS_THREAD_VARS`, unless the user set them), as
 the ``railmj`` command line and the optimiser's worker processes do; it must be
 imported before NumPy. Every script prints a header with the machine's cores and load,
 so a reader can judge how loaded it was, and one verdict line per target: ``met``,
@@ -14,7 +14,7 @@ import os
 import statistics
 import sys
 
-from railmj.defaults import BLAS_THREAD_VARS  # no NumPy import (railmj is lazy)
+from railmj.core.constants import BLAS_THREAD_VARS  # no NumPy import (railmj is lazy)
 
 for _var in BLAS_THREAD_VARS:
     os.environ.setdefault(_var, "1")

@@ -1,7 +1,7 @@
 """The four-axle frequency method on a constraint grid: one candidate, 9 grid points.
 
 What study 3's optimiser (``optimise/four_axle_pys.toml``) evaluates per candidate for
-its ride constraints: ``railmj.frequency.ride_evaluation`` of the four-axle vehicle on
+its ride constraints: ``railmj.analysis.frequency.ride_evaluation`` of the four-axle vehicle on
 the ERRI low track (seed 1, 1500 m, all four components, window 5-40 s) at the 3 x 3
 grid of speeds 11.2, 22.4, 33.5 m/s and equivalent conicities 0.1, 0.3, 0.5 (the
 optimiser's own ``_grid_configs``: speeds outer, conicities inner). Candidates differ
@@ -26,8 +26,8 @@ from pathlib import Path
 import _bench  # noqa: F401  (one BLAS thread; before NumPy)
 import numpy as np
 
-from railmj.config import load_toml
-from railmj.frequency import ride_evaluation
+from railmj.analysis.frequency import ride_evaluation
+from railmj.core.tables import load_toml
 from railmj.optimise import _grid_configs
 
 ROOT = Path(__file__).resolve().parents[1]

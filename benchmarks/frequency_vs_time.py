@@ -2,9 +2,9 @@
 
 Both evaluate the ride measure (``rms_lateral_accel``: RMS lateral acceleration at the
 ride points, averaged) of the same config: the same track realisation and the same
-metrics window. Time domain: ``railmj.simulate.simulate(config, force="native")`` end
+metrics window. Time domain: ``railmj.sim.simulate.simulate(config, force="native")`` end
 to end (vehicle build, time-step choice, track table, stepping, post-processing).
-Frequency domain: ``railmj.frequency.ride_evaluation(config)`` as the optimiser calls
+Frequency domain: ``railmj.analysis.frequency.ride_evaluation(config)`` as the optimiser calls
 it (the compiled vehicle reused and updated in place). Each repetition perturbs one
 element value by a relative 1e-9 per repetition, so every frequency evaluation is a
 fresh candidate to railmj (no value short-cut) while the two RMS stay comparable.
@@ -32,8 +32,8 @@ import time
 
 import _bench  # noqa: F401  (one BLAS thread; before NumPy)
 
-from railmj.frequency import ride_evaluation
-from railmj.simulate import simulate
+from railmj.analysis.frequency import ride_evaluation
+from railmj.sim.simulate import simulate
 
 TARGET = 100.0
 FREQ_PER_REP = 5  # frequency evaluations per repetition (their median is the repetition's)

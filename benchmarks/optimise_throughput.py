@@ -5,7 +5,7 @@
    method (study 1's job: 90 s, 3000 m) and with time-domain runs (10 s), on one worker
    (``SerialExecutor``) and on two worker processes (``ProcessExecutor(2)``). The whole
    measurement runs in a child process started with ``OPENBLAS_NUM_THREADS=1`` (and
-   the other BLAS variables of ``railmj.defaults.BLAS_THREAD_VARS``), as the command
+   the other BLAS variables of ``railmj.core.constants.BLAS_THREAD_VARS``), as the command
    line sets one BLAS thread per process. Both sides evaluate the whole batch once
    before timing (process start-up is a one-off cost of a job; a short warm-up left one
    worker cold and the first timed batch ~30 % slow); serial and pool batches alternate;
@@ -42,7 +42,7 @@ LY4 = {"k": 3.14e5, "c": 2.88e4, "bp": 930.0}  # study 1's optimum (README)
 
 
 def one_blas_env() -> dict:
-    from railmj.defaults import BLAS_THREAD_VARS
+    from railmj.core.constants import BLAS_THREAD_VARS
 
     env = dict(os.environ)
     env.update({k: "1" for k in BLAS_THREAD_VARS})
@@ -55,7 +55,7 @@ def one_blas_env() -> dict:
 def tasks(method: str, n: int) -> list[dict]:
     import numpy as np
 
-    from railmj.config import load_toml
+    from railmj.core.tables import load_toml
 
     job = load_toml(ROOT / "optimise" / "two_axle_ride.toml")
     rng = np.random.default_rng(0)

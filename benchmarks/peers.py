@@ -1,7 +1,7 @@
 """railmj against what a competent NumPy user would write for the same linear model.
 
 Both peers start from railmj's own linear state space of the vehicle
-(``railmj.linear.linearise(vehicle_at(...))``: ``x' = A x + B0 u + B1 u'``,
+(``railmj.analysis.linear.linearise(vehicle_at(...))``: ``x' = A x + B0 u + B1 u'``,
 ``y = C x + D0 u + D1 u'``, inputs per wheelset with their delays), so each pair
 computes the same numbers by different code; the RMS must agree.
 
@@ -22,7 +22,7 @@ model with the vehicle's joints and nothing else (no suspension, geometry, senso
 callback; same dt and integrator): what MuJoCo's RK4 step costs before any physics, so
 NumPy RK4 / floor bounds the speed-up any run stepped by MuJoCo could show.
 
-(b) **Frequency domain.** ``railmj.frequency.ride_evaluation(config)`` of one two-axle
+(b) **Frequency domain.** ``railmj.analysis.frequency.ride_evaluation(config)`` of one two-axle
 candidate, configs differing per call only in element values (as the optimiser calls
 it: config -> linearisation -> eigendecomposition -> FRF -> RMS), against a "modal
 script" that is *given* the candidate's state-space matrices (not timed: it skips the
@@ -49,11 +49,11 @@ import mujoco
 import numpy as np
 import scipy.fft
 
-from railmj.config import load_toml
-from railmj.frequency import ride_evaluation
-from railmj.linear import linearise, vehicle_at
-from railmj.runconfig import resolve_config
-from railmj.simulate import prepare_run, run_prepared
+from railmj.analysis.frequency import ride_evaluation
+from railmj.analysis.linear import linearise, vehicle_at
+from railmj.core.tables import load_toml
+from railmj.sim.runconfig import resolve_config
+from railmj.sim.simulate import prepare_run, run_prepared
 from railmj.track import make_track
 
 ROOT = Path(__file__).resolve().parents[1]

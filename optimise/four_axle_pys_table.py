@@ -33,7 +33,7 @@ def pys(vehicle: dict) -> float:
 
 
 def _vehicle(config: dict) -> dict:
-    from railmj.runconfig import resolve_config
+    from railmj.sim.runconfig import resolve_config
 
     return resolve_config(config).vehicle
 
@@ -47,7 +47,7 @@ def _fmt(path: str, v: dict) -> str:
 
 
 def rows(out: Path) -> list[dict]:
-    from railmj.config import load_toml
+    from railmj.core.tables import load_toml
 
     s = json.loads((out / "summary.json").read_text())
     job = load_toml(out / "job.toml")

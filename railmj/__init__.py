@@ -10,7 +10,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from railmj.errors import (
+from railmj import _moved
+from railmj.core.errors import (
     ConfigError,
     DataFileNotFoundError,
     ModelError,
@@ -21,35 +22,38 @@ from railmj.errors import (
     TrackError,
 )
 
+#: the one source of the version: pyproject.toml reads it (``dynamic = ["version"]``)
 __version__ = "0.2.0"
 
+_moved.install()
+
 _LAZY = {
-    "LAYOUTS": "railmj.layouts",
-    "collapsed_layout": "railmj.layouts",
-    "layout": "railmj.layouts",
-    "layout_names": "railmj.layouts",
-    "critical_speed": "railmj.linear",
-    "linearise": "railmj.linear",
-    "frequency_run": "railmj.frequency",
-    "Network": "railmj.network",
-    "damper": "railmj.network",
-    "inerter": "railmj.network",
-    "parallel": "railmj.network",
-    "series": "railmj.network",
-    "spring": "railmj.network",
-    "InerterCoupling": "railmj.realise",
-    "add_network": "railmj.realise",
-    "record_run": "railmj.runrecord",
-    "RunResult": "railmj.simulate",
-    "simulate": "railmj.simulate",
-    "RunConfig": "railmj.runconfig",
-    "resolve_config": "railmj.runconfig",
+    "LAYOUTS": "railmj.networks.layouts",
+    "collapsed_layout": "railmj.networks.layouts",
+    "layout": "railmj.networks.layouts",
+    "layout_names": "railmj.networks.layouts",
+    "critical_speed": "railmj.analysis.linear",
+    "linearise": "railmj.analysis.linear",
+    "frequency_run": "railmj.analysis.frequency",
+    "Network": "railmj.networks.network",
+    "damper": "railmj.networks.network",
+    "inerter": "railmj.networks.network",
+    "parallel": "railmj.networks.network",
+    "series": "railmj.networks.network",
+    "spring": "railmj.networks.network",
+    "InerterCoupling": "railmj.networks.realise",
+    "add_network": "railmj.networks.realise",
+    "record_run": "railmj.io.run_recording",
+    "RunResult": "railmj.sim.simulate",
+    "simulate": "railmj.sim.simulate",
+    "RunConfig": "railmj.sim.runconfig",
+    "resolve_config": "railmj.sim.runconfig",
     "Track": "railmj.track",
     "make_track": "railmj.track",
     "register_track_kind": "railmj.track",
-    "Vehicle": "railmj.vehicle",
-    "build_vehicle": "railmj.vehicle",
-    "load_vehicle_params": "railmj.vehicle",
+    "Vehicle": "railmj.vehicles",
+    "build_vehicle": "railmj.vehicles",
+    "load_vehicle_params": "railmj.vehicles",
 }
 
 __all__ = [

@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from railmj import acceptance as acc
-from railmj.errors import ParameterError, RailmjError
+from railmj.assess import acceptance as acc
+from railmj.core.errors import ParameterError, RailmjError
 
 G = 9.80665
 SQ2M1 = math.sqrt(2.0) - 1.0

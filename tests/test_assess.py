@@ -22,7 +22,7 @@ from clihelp import ROOT, railmj
 from railmj import assess as A
 
 EXAMPLE = ROOT / "examples" / "assess_four_axle.toml"
-G = 9.80665  # the unit g of peak levels (railmj.acceptance.G)
+G = 9.80665  # the unit g of peak levels (railmj.assess.acceptance.G)
 
 #: the quick assessment the tests share (test_report.py too): the example, quick, with
 #: the sweep cut to 33.5-44.7 m/s and one friendliness curve, to keep the suite short
@@ -164,7 +164,7 @@ def test_track_shift_force_of_the_whole_vehicle_balances_the_cant_excess_at_low_
     2 s after the rear wheelset entered the steady curve the entry transient has left
     about 30 N (0.15 %); a sum over the wrong wheelsets, a sign error or the wrong
     mass would be off by 25 % or more."""
-    from railmj.defaults import GRAVITY
+    from railmj.core.constants import GRAVITY
 
     plan = A.prepare({"vehicle": {"name": "four-axle"}, "track": {"kind": "erri-low"}})
     runner = A._Runner(plan, True, lambda m: None)
@@ -358,7 +358,7 @@ def test_an_infinite_input_value_is_not_a_diverged_output():
     """A generic network's rigid spring is k = inf in the assessed vehicle's table: an
     input, legitimately infinite; a non-finite computed output is still a divergence."""
     from railmj.assess import check_outputs_finite
-    from railmj.errors import SimulationError
+    from railmj.core.errors import SimulationError
 
     result = {
         "vehicle": {"suspension": {"primary_lateral": {"layout": "GN1", "k4": float("inf")}}},

@@ -29,7 +29,7 @@ from railmj.contact import (
     tgamma,
     usfd_wear_rate,
 )
-from railmj.errors import ConfigError, ParameterError
+from railmj.core.errors import ConfigError, ParameterError
 
 # Seed two-axle model (vehicles.md section C)
 N_SEED = 7.971e4  # N

@@ -26,8 +26,8 @@ from railmj.contact.geometry import (
     equivalent_conicity_3mm,
 )
 from railmj.contact.profiles import Profile, shipped_profile
-from railmj.contact.report import contact_geometry_report, plot_contact_geometry, register
-from railmj.errors import DataFileNotFoundError, ParameterError, RailmjError
+from railmj.core.errors import DataFileNotFoundError, ParameterError, RailmjError
+from railmj.io.contact_geometry import contact_geometry_report, plot_contact_geometry, register
 
 R0 = 0.46  # nominal rolling radius of the test wheelsets [m]
 

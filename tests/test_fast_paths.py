@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from railmj.simulate import simulate
+from railmj.sim.simulate import simulate
 
 #: a two-axle Ly6 lateral suspension (inerters, so flywheels and equalities in the model)
 LY6 = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
@@ -76,7 +76,7 @@ def test_four_axle_force_paths_are_identical(track):
 def test_chunked_stepping_equals_one_rollout(monkeypatch):
     """Stepping in chunks (warm start carried over) equals one long rollout, bit for bit,
     with flywheel inerters (equality constraints) in the model."""
-    import railmj.simulate as sim
+    import railmj.sim.simulate as sim
 
     cfg = {
         "vehicle": {"suspension": {"lateral": dict(LY6)}},
@@ -93,8 +93,8 @@ def test_chunked_stepping_equals_one_rollout(monkeypatch):
 def test_reused_vehicle_linearises_exactly_as_a_fresh_build():
     """vehicle_at(reuse=True) updates a compiled vehicle in place (element values through
     the model's fields, speed through the wheel-rail model): same matrices bit for bit."""
-    from railmj.linear import linearise, vehicle_at
-    from railmj.vehicle import load_vehicle_params
+    from railmj.analysis.linear import linearise, vehicle_at
+    from railmj.vehicles import load_vehicle_params
 
     def params(k, c, b, bp):
         return load_vehicle_params(
@@ -118,8 +118,8 @@ def test_vehicle_table_reuse_equals_a_fresh_load_and_still_checks_values():
     """load_vehicle_params serves a call that differs from an earlier one only in element
     values from that call's checked table: the result must be what a fresh load gives,
     and a bad value must still be refused (the same check as a fresh load)."""
-    import railmj.vehicle as V
-    from railmj.errors import RailmjError
+    import railmj.vehicles as V
+    from railmj.core.errors import RailmjError
 
     def over(c):
         return {"suspension": {"lateral": {"layout": "Ly2", "c": c, "bp": 300.0}}}
@@ -144,8 +144,8 @@ def test_vehicle_table_reuse_tells_the_same_relative_path_in_two_folders(tmp_pat
     import os
     import shutil
 
-    import railmj.vehicle as V
-    from railmj.paths import mjcf_path
+    import railmj.vehicles as V
+    from railmj.core.paths import mjcf_path
 
     src = mjcf_path("two_axle")
     stamp = 1_700_000_000_000_000_000  # one modification time for both files [ns]
@@ -187,8 +187,8 @@ def test_modal_frf_equals_direct_solves(name):
     cross-level components. Tolerance 1e-9 of each component's largest response: both
     are exact formulas, their difference is rounding amplified by the eigenvector
     condition number, which ``_modal`` bounds the same way."""
-    from railmj.linear import linearise, vehicle_at
-    from railmj.vehicle import load_vehicle_params
+    from railmj.analysis.linear import linearise, vehicle_at
+    from railmj.vehicles import load_vehicle_params
 
     if name == "four-axle":
         params = load_vehicle_params(None, {}, "four-axle")
@@ -212,9 +212,9 @@ def test_modal_frf_equals_direct_solves(name):
 def test_c_difference_loop_equals_the_python_loop():
     """The linearisation's central differences over the state in C give the same bits
     as the Python loop they replace (same operations, same order), and run."""
-    from railmj import native
-    from railmj.linear import linearise, vehicle_at
-    from railmj.vehicle import load_vehicle_params
+    from railmj.analysis.linear import linearise, vehicle_at
+    from railmj.sim import native
+    from railmj.vehicles import load_vehicle_params
 
     if not native.available():
         pytest.skip(f"native path off: {native.reason_unavailable()}")
@@ -241,9 +241,9 @@ def test_a_kept_native_plan_is_used_only_while_it_reads_the_current_tables():
     """The linearisation keeps its native plan across candidates; ``reads`` must refuse
     it once any table it points to is another array (a new contact table, new loads)
     or was copied on the way in (then in-place changes would not reach the C code)."""
-    from railmj import native
-    from railmj.linear import linearise, vehicle_at
-    from railmj.vehicle import load_vehicle_params
+    from railmj.analysis.linear import linearise, vehicle_at
+    from railmj.sim import native
+    from railmj.vehicles import load_vehicle_params
 
     if not native.available():
         pytest.skip(f"native path off: {native.reason_unavailable()}")
@@ -271,7 +271,7 @@ def test_a_kept_native_plan_is_used_only_while_it_reads_the_current_tables():
 
 
 def _state_space(A, B0):
-    from railmj.linear import VehicleStateSpace
+    from railmj.analysis.linear import VehicleStateSpace
 
     n = A.shape[0]
     B = np.zeros((n, 3))
@@ -303,8 +303,8 @@ def test_frf_of_real_modes_only_and_of_a_defective_matrix():
 def test_direct_solves_equal_the_modal_frf_of_a_vehicle():
     """The direct-solve path (what an ill-conditioned vehicle gets) and the modal path
     give the same FRF for a well-conditioned one (to 1e-9 of the largest response)."""
-    from railmj.linear import linearise, vehicle_at
-    from railmj.vehicle import load_vehicle_params
+    from railmj.analysis.linear import linearise, vehicle_at
+    from railmj.vehicles import load_vehicle_params
 
     lat = dict(LY6)
     lin = linearise(vehicle_at(load_vehicle_params(None, {"suspension": {"lateral": lat}}), 31.0))
@@ -323,9 +323,9 @@ def test_runs_on_threads_equal_runs_one_after_the_other():
     signals to the last bit, keeps a bad config's error in its place, and runs a
     Python-path config (linear contact with a flange spring) among them without mixing
     the callbacks."""
-    from railmj import native
-    from railmj.errors import RailmjError
-    from railmj.simulate import simulate_many
+    from railmj.core.errors import RailmjError
+    from railmj.sim import native
+    from railmj.sim.simulate import simulate_many
 
     if not native.available():
         pytest.skip(f"native path off: {native.reason_unavailable()}")

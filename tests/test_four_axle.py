@@ -17,13 +17,13 @@ from clihelp import REQUIRED_JSON_KEYS, railmj
 from rerun.chunk import RrdReader
 from scipy.optimize import linear_sum_assignment
 
-from railmj.defaults import GRAVITY
-from railmj.errors import NetworkError
-from railmj.frequency import frequency_run, psd_rms
-from railmj.linear import critical_speed, linearise, vehicle_at
-from railmj.simulate import simulate
+from railmj.analysis.frequency import frequency_run, psd_rms
+from railmj.analysis.linear import critical_speed, linearise, vehicle_at
+from railmj.core.constants import GRAVITY
+from railmj.core.errors import NetworkError
+from railmj.sim.simulate import simulate
 from railmj.track import make_track
-from railmj.vehicle import build_vehicle, load_vehicle_params
+from railmj.vehicles import build_vehicle, load_vehicle_params
 
 V_OP = 33.5
 

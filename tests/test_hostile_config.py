@@ -12,8 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_hostile_common import Sandbox, refused
 
-from railmj.errors import RailmjError
-from railmj.runconfig import SIMULATION_SCHEMA, resolve_config
+from railmj.core.errors import RailmjError
+from railmj.sim.runconfig import SIMULATION_SCHEMA, resolve_config
 
 
 @pytest.fixture
@@ -285,7 +285,7 @@ def test_config_path_that_does_not_exist(box):
 
 
 def _vehicle_text(**changes) -> str:
-    from railmj.vehicle import default_vehicle_file
+    from railmj.vehicles import default_vehicle_file
 
     text = default_vehicle_file("two-axle").read_text()
     for old, new in changes.items():
@@ -329,7 +329,7 @@ VEHICLE_FILES = [
 
 @pytest.mark.parametrize("name,changes,names", VEHICLE_FILES, ids=[c[0] for c in VEHICLE_FILES])
 def test_bad_vehicle_file_is_refused(box, name, changes, names):
-    from railmj.vehicle import default_vehicle_file
+    from railmj.vehicles import default_vehicle_file
 
     shipped = default_vehicle_file("two-axle").parent
     box.write("vehicle.xml", (shipped / "vehicle.xml").read_text())

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_hostile_common import Sandbox, refused
 
-from railmj.errors import TrackError
+from railmj.core.errors import TrackError
 from railmj.track.measured import MAX_IRREGULARITY, read_measured_csv
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -25,7 +25,7 @@ from pathlib import Path
 import pytest
 from test_hostile_common import Sandbox, cli, files_under, refused
 
-from railmj.config import to_toml
+from railmj.core.tables import to_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -12,11 +12,11 @@ from analytic import two_axle as ref
 from clihelp import REQUIRED_JSON_KEYS, railmj
 from scipy.optimize import linear_sum_assignment
 
-from railmj.errors import SimulationError
-from railmj.frequency import frequency_run
-from railmj.linear import critical_speed, least_damped, linearise, vehicle_at
-from railmj.metrics import en12299
-from railmj.vehicle import load_vehicle_params
+from railmj.analysis.frequency import frequency_run
+from railmj.analysis.linear import critical_speed, least_damped, linearise, vehicle_at
+from railmj.core.errors import SimulationError
+from railmj.sim.metrics import en12299
+from railmj.vehicles import load_vehicle_params
 
 ROOT = Path(__file__).resolve().parents[1]
 LY6 = {"Ky": 2.555e5, "k": 5.0e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}

@@ -9,9 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from railmj.modelcheck import load_model, run_warnings
-from railmj.models.two_mass import build_model_a, build_model_b
-from railmj.realise import InerterCoupling
+from railmj.networks.realise import InerterCoupling
+from railmj.vehicles.modelcheck import load_model, run_warnings
+from railmj.vehicles.two_mass import build_model_a, build_model_b
 
 MJCF = Path(__file__).resolve().parents[1] / "mjcf"
 FILES = sorted(MJCF.glob("*/*.xml"))
@@ -64,7 +64,7 @@ def test_the_check_fails_an_unstable_model():
 
 def test_noise_is_seeded_and_reaches_the_model():
     """The same seed gives the same trajectory; another seed another; the bodies move."""
-    from railmj.modelcheck import _noise_scales
+    from railmj.vehicles.modelcheck import _noise_scales
 
     model = load_model(MJCF / "two_mass_b" / "model.xml")
     force, torque = _noise_scales(model)
@@ -84,7 +84,7 @@ def test_noise_is_seeded_and_reaches_the_model():
 
 @pytest.mark.parametrize("lay", ["L1", "L2", "L3", "L4", "L5", "L6", "GN1", "GN2"])
 def test_realised_two_mass_b_runs_without_warnings(lay):
-    from railmj.layouts import layout
+    from railmj.networks.layouts import layout
 
     net = (
         layout(lay)

@@ -9,8 +9,8 @@ import pytest
 
 import railmj
 from railmj import NetworkError, layout
-from railmj.layouts import LAYOUTS, collapsed_layout
-from railmj.network import Network, damper, inerter, parallel, series, spring
+from railmj.networks.layouts import LAYOUTS, collapsed_layout
+from railmj.networks.network import Network, damper, inerter, parallel, series, spring
 
 S = np.array([0.3j, 2j * np.pi * 1.0, 2j * np.pi * 7.5, 2j * np.pi * 15.0, -1.0 + 40j])
 RTOL = 1e-12
@@ -218,7 +218,7 @@ def test_unknown_layout_and_element():
     with pytest.raises(NetworkError, match="unknown network layout 'Ly9'"):
         layout("Ly9")
     with pytest.raises(NetworkError, match="unknown element kind 'bushing'"):
-        railmj.network.Element("bushing", "kb")
+        railmj.networks.network.Element("bushing", "kb")
     with pytest.raises(NetworkError, match="has no element named"):
         layout("Ly1", kz=1.0)
 
@@ -281,9 +281,9 @@ def test_rigid_network_rejected():
 def test_terminal_naming_a_missing_joint():
     import mujoco
 
-    from railmj.errors import ModelError
-    from railmj.paths import mjcf_path
-    from railmj.realise import add_network
+    from railmj.core.errors import ModelError
+    from railmj.core.paths import mjcf_path
+    from railmj.networks.realise import add_network
 
     spec = mujoco.MjSpec.from_file(str(mjcf_path("two_mass_b", "model.xml")))
     with pytest.raises(ModelError, match=r"terminal names joint 'x9', which is not in the model"):

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from clihelp import railmj
 
-from railmj.config import to_toml
-from railmj.errors import ConfigError, RailmjError
-from railmj.frequency import frequency_run
+from railmj.analysis.frequency import frequency_run
+from railmj.core.errors import ConfigError, RailmjError
+from railmj.core.tables import to_toml
 from railmj.optimise import candidate_config, load_job, run_job
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -424,7 +424,7 @@ def test_time_domain_method_agrees_with_frequency_domain():
 def test_time_domain_population_on_threads_equals_serial(tmp_path):
     """A time-domain job evaluated with its population's runs stepped at once on threads
     (native force path) gives the serial job's history to the last digit."""
-    from railmj import native
+    from railmj.sim import native
 
     if not native.available():
         pytest.skip(f"native force path: {native.reason_unavailable()}")
@@ -446,7 +446,7 @@ def test_unstable_candidates_are_ranked_by_their_damping_ratio():
     """An all-unstable generation must not look flat to CMA-ES: the less unstable a
     candidate, the lower its penalty, and every penalty ranks after any feasible value;
     a divergence without a damping ratio ranks last."""
-    from railmj.errors import SimulationError
+    from railmj.core.errors import SimulationError
     from railmj.optimise import PENALTY, _penalty
 
     def unstable(z):

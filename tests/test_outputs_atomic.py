@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 from test_hostile_common import BASE_TOML, Sandbox, cli, refused
 
-from railmj.config import to_toml, tomllib
-from railmj.errors import OutputError
-from railmj.results import RUN_FILES, OutputFolder
+from railmj.core.errors import OutputError
+from railmj.core.files import RUN_FILES, OutputFolder
+from railmj.core.tables import to_toml, tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -49,7 +49,7 @@ def _consistent(out: Path) -> float:
 #: runs mix their files in most rounds; measured: 5 rounds of 6)
 SLOW_WRITER = """
 import random, sys, time
-import railmj.results as results
+import railmj.core.files as results
 real = results.atomic_write
 def slow(path, write):
     out = real(path, write)
@@ -152,7 +152,7 @@ def test_a_failed_run_into_a_new_folder_leaves_no_folder(box):
 def test_a_commit_cut_short_leaves_no_summary(box, monkeypatch):
     """If writing stops between files (a kill, a full disk), the folder has no
     summary.json: it never shows a summary beside another run's files."""
-    import railmj.results as results
+    import railmj.core.files as results
 
     base = box.base()
     assert box.call("run", base, "--out", "out", allow_new=True)[0] == 0

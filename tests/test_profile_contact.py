@@ -1,4 +1,4 @@
-"""Real-profile wheel-rail contact in running vehicles (railmj.contact.wheelset).
+"""Real-profile wheel-rail contact in running vehicles (railmj.contact.profile_wheelset).
 
 Tiers: (B) the native C force path equals the readable NumPy reference; (C) the model
 against statics (rest loads, the vertical balance of the normal-force solve, the
@@ -15,14 +15,14 @@ from clihelp import railmj
 from test_contact_geometry import _arcs
 
 from railmj import contact
+from railmj.analysis.linear import critical_speed, vehicle_at
 from railmj.contact.geometry import GeometryParameters, contact_table
+from railmj.contact.profile_wheelset import POINT_FIELDS, ProfileWheelset
 from railmj.contact.profiles import shipped_profile
-from railmj.contact.wheelset import POINT_FIELDS, ProfileWheelset
-from railmj.defaults import GRAVITY
-from railmj.errors import SimulationError
-from railmj.linear import critical_speed, vehicle_at
-from railmj.simulate import prepare_run, run_prepared
-from railmj.vehicle import load_vehicle_params
+from railmj.core.constants import GRAVITY
+from railmj.core.errors import SimulationError
+from railmj.sim.simulate import prepare_run, run_prepared
+from railmj.vehicles import load_vehicle_params
 
 Q0 = 47823.75  # four-axle static wheel load [N]
 
@@ -84,7 +84,7 @@ def test_normal_force_solve_balances_the_load(table, law, y, psi, monkeypatch):
     """The vertical forces of both wheels sum to the wheelset's load, and the forces
     are those of the fully converged solve (30 passes) within 1e-4 of the load: the
     secant passes are exact for saturated creep forces (flange contact)."""
-    import railmj.contact.wheelset as ws
+    import railmj.contact.profile_wheelset as ws
 
     pw = ProfileWheelset(18.0, table, law=law, mu=0.32, static_loads=(Q0, Q0))
     args = (y, psi, 0.0, 0.0, 0.0, 1 / 200)
@@ -121,7 +121,7 @@ def test_the_flange_is_a_stiff_wall(table):
 def test_flange_force_solves_the_series_springs():
     """The flange wall's normal force satisfies (N/K)^(2/3) + N sin²g / k = delta to
     round-off, and is Hertz's alone for a rigid rail."""
-    from railmj.contact.wheelset import flange_force
+    from railmj.contact.profile_wheelset import flange_force
 
     K, sg, k = 3e10, 0.93, 40e6
     delta = np.array([0.0, 1e-6, 1e-5, 1e-4, 1e-3, 3e-3])
@@ -314,7 +314,7 @@ def test_native_contact_points_equal_the_reference(table, law):
     they equal the NumPy reference to round-off (1e-10 of the wheel load), and a state
     the native code stops on is left to the reference, which raises as a run does.
     (Saturating laws: the linear law's spin creep in flange contact lifts wheels.)"""
-    from railmj import native
+    from railmj.sim import native
 
     if not native.available():
         pytest.skip("native module not built")

@@ -16,7 +16,7 @@ from railmj.contact.profiles import (
     read_profile,
     shipped_profile,
 )
-from railmj.errors import ConfigError, DataFileNotFoundError, ParameterError
+from railmj.core.errors import ConfigError, DataFileNotFoundError, ParameterError
 
 DATA = shipped_profile("S1002").source.split(" (")[0].rsplit("/", 1)[0]
 

@@ -9,8 +9,8 @@ import pyarrow as pa
 import pytest
 from rerun.chunk import RrdReader
 
-from railmj.errors import ParameterError, RailmjError
-from railmj.recording import (
+from railmj.core.errors import ParameterError, RailmjError
+from railmj.io.recording import (
     BodyTrace,
     RecordingPart,
     convergence_part,

@@ -109,8 +109,8 @@ def test_diverging_run_is_reported_and_writes_nothing(tmp_path):
 def test_kink_example_excites_the_vehicle():
     """The kink of examples/kink.toml (a sum of a curve and a kink) is what shakes the
     carbody in the steady curve: without it the window is nearly quiet."""
-    from railmj.config import load_toml
-    from railmj.simulate import simulate
+    from railmj.core.tables import load_toml
+    from railmj.sim.simulate import simulate
 
     cfg = load_toml(ROOT / "examples" / "kink.toml")
     with_kink = simulate(cfg).summary()

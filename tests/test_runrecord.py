@@ -11,9 +11,9 @@ import pytest
 from rerun.chunk import RrdReader
 from scipy.integrate import quad
 
-from railmj.errors import ParameterError
-from railmj.runrecord import MAX_FRAMES, record_run
-from railmj.simulate import simulate
+from railmj.core.errors import ParameterError
+from railmj.io.run_recording import MAX_FRAMES, record_run
+from railmj.sim.simulate import simulate
 from railmj.track import make_track
 
 WHEEL_NAMES = ("front_left", "front_right", "rear_left", "rear_right")

@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from railmj.errors import ConfigError
-from railmj.frequency import frequency_run
-from railmj.linear import critical_speed, vehicle_at
+from railmj.analysis.frequency import frequency_run
+from railmj.analysis.linear import critical_speed, vehicle_at
+from railmj.core.errors import ConfigError
 from railmj.optimise import candidate_config, evaluate, load_job, run_job
-from railmj.runconfig import resolve_config
+from railmj.sim.runconfig import resolve_config
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from analytic import two_axle as ref  # noqa: E402
@@ -414,7 +414,7 @@ def test_static_stiffness_is_the_zero_frequency_limit_of_the_admittance(name, va
     """The static-stiffness constraint's value against the network's own admittance:
     ``s Y(s)`` as s -> 0 (at s = 1e-9 1/s, where the dampers and inerters add
     c s <= 5e-5 N/m, 3e-11 of the stiffness; tolerance 1e-9)."""
-    from railmj.layouts import layout
+    from railmj.networks.layouts import layout
     from railmj.optimise import static_stiffness
 
     net = layout(name, **values)

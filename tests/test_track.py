@@ -16,7 +16,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from scipy import signal
 
 import railmj.track.base as track_base
-from railmj.errors import DataFileNotFoundError, ParameterError, TrackError
+from railmj.core.errors import DataFileNotFoundError, ParameterError, TrackError
 from railmj.track import (
     CHANNELS,
     SEED_AL,

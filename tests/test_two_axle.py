@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from analytic import two_axle as ref
 
-from railmj.simulate import simulate
+from railmj.sim.simulate import simulate
 from railmj.track import make_track
 
 V = 31.0
@@ -56,7 +56,7 @@ def test_ride_rms_matches_frequency_domain_solution(name):
     assert rms_sim == pytest.approx(rms_ref, rel=0.02), f"{name}: RMS lateral acceleration"
     # issue 4: the linearised model in the frequency domain, on the same realisation and
     # window, equals the time-domain run within 2 % (measured < 1e-4)
-    from railmj.frequency import frequency_run
+    from railmj.analysis.frequency import frequency_run
 
     freq = frequency_run(cfg)
     assert freq["rms_lateral_accel"] == pytest.approx(rms_sim, rel=0.02)
@@ -151,8 +151,8 @@ def test_single_wheelset_kinematic_frequency():
 def test_stable_over_speed_range(speed):
     """The automatic time step keeps RK4 stable with margin for the model's fastest
     eigenvalue and passes its step-doubling accuracy check, at 5 and 35 m/s."""
-    from railmj.linear import linearise, vehicle_at
-    from railmj.simulate import STABILITY_LIMIT, TIMESTEP_TOLERANCE
+    from railmj.analysis.linear import linearise, vehicle_at
+    from railmj.sim.simulate import STABILITY_LIMIT, TIMESTEP_TOLERANCE
 
     cfg = {
         "track": {"kind": "random", "seed": 2, "length": 600.0},
@@ -190,7 +190,7 @@ def test_ride_accuracy_at_the_ends_of_the_speed_range(speed):
 def test_callbacks_are_removed_after_runs_and_errors():
     import mujoco
 
-    from railmj.errors import SimulationError
+    from railmj.core.errors import SimulationError
 
     assert mujoco.get_mjcb_control() is None
     simulate(
@@ -276,7 +276,7 @@ def test_timestep_check_sees_fourth_order_convergence(monkeypatch):
     forces evaluated at every stage is fourth order, so each halving divides the error
     estimate by about 2^4 = 16 (asymptotically; 8-32 allowed for the pre-asymptotic
     first halving and rounding)."""
-    import railmj.simulate as sim
+    import railmj.sim.simulate as sim
 
     monkeypatch.setattr(sim, "TIMESTEP_TOLERANCE", 1e-15)
     cfg = {

@@ -1,8 +1,8 @@
 """Tier C: the realised networks against the ideal equations (vehicles.md §A, §B).
 
-Two references: the package's own (railmj.analytic, which `railmj validate` uses) and
+Two references: the package's own (railmj.networks.analytic, which `railmj validate` uses) and
 the independent one in tests/analytic, written from shared/reference without the
-simulator's code. Tolerances are justified in railmj/validate.py's docstring and next
+simulator's code. Tolerances are justified in railmj/networks/checks.py's docstring and next
 to each assertion.
 """
 
@@ -10,21 +10,21 @@ import numpy as np
 import pytest
 from analytic import two_mass as indep
 
-from railmj.analytic import Harmonic, Step
-from railmj.models.two_mass import (
+from railmj.networks.analytic import Harmonic, Step
+from railmj.networks.checks import (
+    FORCINGS,
+    V_EXAMPLE,
+    location_checks,
+    model_a_checks,
+)
+from railmj.networks.realise import InerterCoupling
+from railmj.vehicles.two_mass import (
     analytic_model_b,
     build_model_a,
     build_model_b,
     lm_from_vvt,
     peak_error,
     simulate_two_mass,
-)
-from railmj.realise import InerterCoupling
-from railmj.validate import (
-    FORCINGS,
-    V_EXAMPLE,
-    location_checks,
-    model_a_checks,
 )
 
 LAYOUTS = ["L1", "L2", "L3", "L4", "L5", "L6"]
@@ -47,7 +47,7 @@ def test_model_b_against_package_reference(lay, forcing):
     sim = simulate_two_mass(build_model_b(lay), 10.0, f)
     ref = analytic_model_b(lay).response(sim["t"], f)
     for k in range(2):
-        # 1 % of peak: see railmj/validate.py (first-order step, omega dt ~ 5e-3)
+        # 1 % of peak: see railmj/networks/checks.py (first-order step, omega dt ~ 5e-3)
         assert peak_error(sim["q"][:, k], ref["q"][:, k]) < 0.01, f"{lay} x{k + 1}"
         assert peak_error(sim["v"][:, k], ref["v"][:, k]) < 0.01, f"{lay} v{k + 1}"
 
@@ -58,7 +58,7 @@ def test_values_change_without_recompile():
     tm = build_model_b("L6")
     tm.networks[0].set_values(ks=4.0e5, cs=3.0e4, bs=5.0e3, bs2=1.0e3)
     changed = simulate_two_mass(tm, 2.0, f)
-    from railmj.layouts import layout
+    from railmj.networks.layouts import layout
 
     fresh = simulate_two_mass(
         build_model_b(layout("L6", ks=4.0e5, cs=3.0e4, bs=5.0e3, bs2=1.0e3)), 2.0, f
@@ -68,7 +68,7 @@ def test_values_change_without_recompile():
 
 
 def test_topology_change_needs_rebuild():
-    from railmj.errors import NetworkError
+    from railmj.core.errors import NetworkError
 
     tm = build_model_b("L6")
     with pytest.raises(NetworkError, match="rebuild the model"):
@@ -103,7 +103,7 @@ def test_model_b_against_independent_reference(lay, forcing):
     sim = simulate_two_mass(build_model_b(lay), 10.0, FORCINGS[forcing])
     ref = indep.model_b_response(sim["t"], lay, INDEP_FORCING[forcing])
     for k, q in enumerate(("x1", "x2")):
-        # 1 % of peak (the issue's floor; measured 1e-9 .. 3e-4, see railmj/validate.py)
+        # 1 % of peak (the issue's floor; measured 1e-9 .. 3e-4, see railmj/networks/checks.py)
         assert peak_error(sim["q"][:, k], ref[q]) < 0.01, f"{lay} {forcing} {q}"
 
 
@@ -120,7 +120,7 @@ def test_location_matrix_against_independent_reference():
 
 
 def test_model_a_against_independent_reference():
-    from railmj.validate import COMPLIANT_END_STIFFNESS
+    from railmj.networks.checks import COMPLIANT_END_STIFFNESS
 
     force = {"F_ext": Step(1.0e4)}
     sim = simulate_two_mass(build_model_a(), 5.0, force)

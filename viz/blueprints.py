@@ -1,7 +1,7 @@
 """Rerun blueprints for railmj recordings.
 
 The layouts live next to the code that logs the entities they show
-(:mod:`railmj.recording`); this module re-exports the builder so scripts under
+(:mod:`railmj.io.recording`); this module re-exports the builder so scripts under
 ``viz/`` can lay out a recording, or save a blueprint file, without reaching into the
 library's internals::
 
@@ -14,6 +14,6 @@ library's internals::
 
 from __future__ import annotations
 
-from railmj.recording import RecordingPart, build_blueprint, convergence_part, run_part
+from railmj.io.recording import RecordingPart, build_blueprint, convergence_part, run_part
 
 __all__ = ["RecordingPart", "build_blueprint", "convergence_part", "run_part"]

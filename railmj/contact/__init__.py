@@ -20,7 +20,7 @@ module                 what it holds
 
 Every creep force here is the force of the **rail on the wheel** (Kalker's sign:
 ``Fx = -f11 xi_x``, ``Fy = -f22 xi_y - f23 phi``, ``Mz = f23 xi_y - f33 phi`` in the
-linear range); see :mod:`railmj.contact.linear` for the creepages of a wheelset.
+linear range); see :mod:`railmj.contact.linear_wheelset` for the creepages of a wheelset.
 Units are SI (N, m, Pa, rad/m for spin) except :func:`usfd_wear_rate`, whose model is
 defined in N/mm² and µg/(m mm²).
 """
@@ -28,7 +28,7 @@ defined in N/mm² and µg/(m mm²).
 import importlib
 from typing import Any
 
-from railmj.defaults import E_STEEL, G_STEEL, MU_MAX, NU_STEEL
+from railmj.core.constants import E_STEEL, G_STEEL, MU_MAX, NU_STEEL
 
 # public names, imported on first use (the profile and geometry modules need SciPy's
 # optimisers and splines, which a linear run never touches)
@@ -57,13 +57,13 @@ _LAZY = {
     "contact_table": "railmj.contact.geometry",
     "equivalent_conicity": "railmj.contact.geometry",
     "equivalent_conicity_3mm": "railmj.contact.geometry",
-    "LinearWheelset": "railmj.contact.linear",
-    "contact_angle_parameter": "railmj.contact.linear",
-    "flange_force": "railmj.contact.linear",
-    "gravitational_stiffness": "railmj.contact.linear",
-    "kinematic_wavelength": "railmj.contact.linear",
+    "LinearWheelset": "railmj.contact.linear_wheelset",
+    "contact_angle_parameter": "railmj.contact.linear_wheelset",
+    "flange_force": "railmj.contact.linear_wheelset",
+    "gravitational_stiffness": "railmj.contact.linear_wheelset",
+    "kinematic_wavelength": "railmj.contact.linear_wheelset",
     "Profile": "railmj.contact.profiles",
-    "ProfileWheelset": "railmj.contact.wheelset",
+    "ProfileWheelset": "railmj.contact.profile_wheelset",
     "read_profile": "railmj.contact.profiles",
     "shipped_profile": "railmj.contact.profiles",
 }

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from railmj.defaults import MU_MAX
-from railmj.errors import ParameterError, check_finite, check_positive
+from railmj.core.constants import MU_MAX
+from railmj.core.errors import ParameterError, check_finite, check_positive
 
 # Below this normal load [N] a wheel is treated as unloaded (lifted): saturating laws
 # then return ~0 instead of dividing by zero.

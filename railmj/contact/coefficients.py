@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from railmj.contact._checks import _check_nu, _positive, _scalar_out
-from railmj.defaults import E_STEEL, G_STEEL, NU_STEEL
-from railmj.errors import ParameterError, check_positive
+from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
+from railmj.core.errors import ParameterError, check_positive
 
 __all__ = [
     "hertz_coefficients",

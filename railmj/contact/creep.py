@@ -7,7 +7,7 @@ and spin moment that the **rail exerts on the wheel**, opposing the creepage (Ka
 
 in the linear range; the saturating laws keep that sign and direction. The creepages
 ``xi_x``, ``xi_y`` and the spin ``phi`` [rad/m] are Kalker's (see
-:mod:`railmj.contact.linear` for those of a wheelset with linear conicity).
+:mod:`railmj.contact.linear_wheelset` for those of a wheelset with linear conicity).
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from railmj.contact.coefficients import (
     kalker_creep_coefficients,
     seed_creep_coefficients,
 )
-from railmj.defaults import E_STEEL, G_STEEL, NU_STEEL
-from railmj.errors import ConfigError, ParameterError, check_positive
+from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
+from railmj.core.errors import ConfigError, ParameterError, check_positive
 
 __all__ = [
     "CREEP_LAWS",

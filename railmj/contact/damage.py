@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from railmj.contact._checks import _scalar_out
-from railmj.errors import ParameterError
+from railmj.core.errors import ParameterError
 
 __all__ = ["rcf_damage", "tgamma", "usfd_wear_rate"]
 

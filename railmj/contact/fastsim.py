@@ -47,8 +47,8 @@ import numpy as np
 from railmj.contact._checks import _check_mu, _positive, _scalar_out
 from railmj.contact.coefficients import hertz_ellipse, kalker_coefficients
 from railmj.contact.creep import CreepLaw
-from railmj.defaults import E_STEEL, G_STEEL, NU_STEEL
-from railmj.errors import ParameterError, check_positive
+from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
+from railmj.core.errors import ParameterError, check_positive
 
 __all__ = [
     "DEFAULT_NX",

@@ -52,7 +52,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from railmj.contact.profiles import Profile
-from railmj.errors import ConfigError, ParameterError, check_finite
+from railmj.core.errors import ConfigError, ParameterError, check_finite
 
 __all__ = [
     "GeometryParameters",

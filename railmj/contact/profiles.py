@@ -60,7 +60,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import splev, splprep
 
-from railmj.errors import ConfigError, DataFileNotFoundError, ParameterError
+from railmj.core.errors import ConfigError, DataFileNotFoundError, ParameterError
 
 __all__ = [
     "MIN_POINTS",
@@ -687,7 +687,7 @@ def read_profile(
     >>> p.kind, round(1e3 * p.flange_back, 1), round(1e3 * p.flange_tip, 1)
     ('wheel', -70.0, -54.9)
     """
-    from railmj.paths import input_file
+    from railmj.core.paths import input_file
 
     path = input_file(path, "profile file")
     if kind is not None and kind not in PROFILE_KINDS:

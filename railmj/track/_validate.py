@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from railmj.errors import ParameterError, TrackError, check_finite, check_positive
+from railmj.core.errors import ParameterError, TrackError, check_finite, check_positive
 
 
 def check_keys(
@@ -46,6 +46,6 @@ def check_number(name: str, value: Any, unit: str) -> float:
 
 
 def check_positive_number(name: str, value: Any, unit: str, *, allow_zero: bool = False) -> float:
-    """Like :func:`railmj.errors.check_positive`, also rejecting bools and strings."""
+    """Like :func:`railmj.core.errors.check_positive`, also rejecting bools and strings."""
     check_number(name, value, unit)
     return check_positive(name, value, unit, allow_zero=allow_zero)

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from railmj.errors import TrackError
+from railmj.core.errors import TrackError
 
 from ._validate import check_keys
 from .spectra import CHANNELS

@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from railmj.defaults import GRAVITY
-from railmj.errors import ParameterError, TrackError
+from railmj.core.constants import GRAVITY
+from railmj.core.errors import ParameterError, TrackError
 
 from ._validate import check_keys, check_number, check_positive_number
 from .base import Track, TrackSample, keyword_factory

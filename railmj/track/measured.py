@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from railmj.errors import TrackError
+from railmj.core.errors import TrackError
 
 from .base import GridTrack, TrackSample
 from .spectra import CHANNELS
@@ -98,7 +98,7 @@ def read_measured_csv(
         (naming line and column), fewer than two rows, or s not strictly increasing
         (naming the line).
     """
-    from railmj.paths import input_file
+    from railmj.core.paths import input_file
 
     path = input_file(path, "measured track file (track.path)")
     try:
@@ -217,7 +217,7 @@ def write_measured_csv(path: str | os.PathLike[str], s: np.ndarray, sample: Trac
     lines = ["s," + ",".join(COLUMNS[ch] for ch in CHANNELS)]
     for i in range(s.size):
         lines.append(",".join([repr(float(s[i]))] + [_si_to_milli(float(c[i])) for c in cols]))
-    from railmj.results import atomic_write
+    from railmj.core.files import atomic_write
 
     text = "\n".join(lines) + "\n"
     atomic_write(path, lambda p: p.write_text(text, encoding="utf-8", newline=""))

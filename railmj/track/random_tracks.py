@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from railmj.errors import ParameterError, ResourceError, TrackError
+from railmj.core.errors import ParameterError, ResourceError, TrackError
 
 from ._validate import check_int, check_positive_number
 from .base import GridTrack, TrackSample

@@ -25,7 +25,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from railmj.errors import ParameterError, TrackError
+from railmj.core.errors import ParameterError, TrackError
 
 from ._validate import check_positive_number
 

@@ -1,0 +1,284 @@
+"""Wheel–rail contact of a wheelset with linear conicity: the model of the linear
+studies, used by every vehicle, by the linearisation and by the fast force path.
+
+Sign convention
+---------------
+Per wheelset, ``y`` and ``psi`` are its lateral displacement (positive left) and yaw
+(positive nose-left) in its own track frame, ``yr = y - ya`` its displacement relative
+to the alignment ``ya`` under it, ``kappa`` the curvature (positive for a left curve),
+``e`` the half distance between the contact points, ``r0`` the rolling radius,
+``lam`` the conicity and ``eps`` the contact-angle parameter. The creepages are
+Kalker's, per wheel ``[left, right]``::
+
+    xi_x = -+(e psi'/V + lam yr/r0 + e kappa)   (left wheel upper sign)
+    xi_y = y'/V - psi                            (both wheels)
+    phi  = -eps yr / (r0 e)                      (spin, both wheels)
+
+and the creep forces are those of the rail on the wheel (:mod:`railmj.contact.creep`):
+``Fx = -f11 xi_x``, ``Fy = -f22 xi_y - f23 phi`` in the linear range. The normal
+forces' lateral components add the gravitational stiffness ``-(2 eps N / e) yr`` per
+wheelset, so that the wheelset receives
+
+    lateral  = Fy_L + Fy_R - (2 eps N / e) yr = -2 f22 xi_y - (2 eps / e)(N - f23/r0) yr
+    yaw      = e (Fx_R - Fx_L) = -(2 f11 e²/V) psi' - (2 f11 lam e / r0) yr - 2 f11 e² kappa
+
+The spin is taken equal on both wheels: its constant part at the nominal contact
+angle (equal and opposite on the two wheels) is not part of the linear model. An
+optional dead-band flange spring (:func:`flange_force`) acts on ``yr``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from railmj.contact._checks import _finite, _positive, _scalar_out
+from railmj.contact.creep import CreepLaw, JohnsonVermeulen, LinearCreep
+from railmj.core.errors import ParameterError, check_positive
+
+__all__ = [
+    "LinearWheelset",
+    "contact_angle_parameter",
+    "flange_force",
+    "gravitational_stiffness",
+    "kinematic_wavelength",
+]
+
+
+@dataclass
+class LinearWheelset:
+    """Linear-conicity contact of one wheelset (see the module docstring).
+
+    Every method works on arrays of shape ``(...)`` per wheelset (per-wheel results
+    gain a last axis ``[left, right]``); it is the single definition used inside the
+    simulation callback, in post-processing and in the linearisation.
+
+    Parameters
+    ----------
+    speed : float
+        Forward speed V [m/s].
+    f11, f22 : float
+        Longitudinal and lateral creep coefficients [N] (already scaled for half creep).
+    f23 : float
+        Lateral/spin creep coefficient [N m].
+    conicity : float
+        Equivalent conicity lam [-].
+    epsilon : float
+        Contact-angle parameter eps [-].
+    half_gauge : float
+        Half distance between the contact points e [m].
+    rolling_radius : float
+        Nominal rolling radius r0 [m].
+    normal_load : float
+        Static normal load per wheel N [N].
+    law : str
+        ``"linear"`` or ``"johnson-vermeulen"`` (saturation with ``mu``).
+    mu : float
+        Friction coefficient [-] (Johnson–Vermeulen only).
+    flange_clearance, flange_stiffness : float
+        Dead-band flange spring [m], [N/m]; stiffness 0 (default) switches it off.
+    """
+
+    speed: float
+    f11: float
+    f22: float
+    f23: float
+    conicity: float
+    epsilon: float
+    half_gauge: float
+    rolling_radius: float
+    normal_load: float
+    law: str = "linear"
+    mu: float = 0.6
+    flange_clearance: float = 9.1e-3
+    flange_stiffness: float = 0.0
+    _law: CreepLaw = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.law not in ("linear", "johnson-vermeulen"):
+            raise ParameterError(
+                f"contact.law must be 'linear' or 'johnson-vermeulen', got {self.law!r}"
+            )
+        linear = LinearCreep(self.f11, self.f22, self.f23)
+        self._law = JohnsonVermeulen(linear, self.mu) if self.law != "linear" else linear
+
+    @property
+    def grav_stiffness(self) -> float:
+        """Pure gravitational stiffness per wheelset ``2 eps N / e`` [N/m]."""
+        return 2.0 * self.epsilon * self.normal_load / self.half_gauge
+
+    def creepages(self, yr, psi, ydot, psidot, curvature):
+        """Per-wheel creepages: ``xi_x`` (..., 2) [left, right], ``xi_y`` and ``phi``
+        (...) (equal on both wheels in this model) [-], [-], [rad/m]."""
+        V, e, r0 = self.speed, self.half_gauge, self.rolling_radius
+        a = e * psidot / V + self.conicity * yr / r0 + e * curvature
+        xi_x = np.stack([-a, a], axis=-1)
+        xi_y = ydot / V - psi
+        phi = -self.epsilon * yr / (r0 * e)
+        return xi_x, xi_y, phi
+
+    def wheel_forces(self, xi_x, xi_y, phi):
+        """Creep forces of the rail on each wheel ``(Fx, Fy)``, each (..., 2) [N]."""
+        xy = np.broadcast_to(xi_y[..., None], xi_x.shape)
+        ph = np.broadcast_to(phi[..., None], xi_x.shape)
+        Fx, Fy, _ = self._law.forces(xi_x, xy, ph, self.normal_load)
+        return Fx, Fy
+
+    def normal_lateral(self, yr):
+        """Lateral force of the normal forces (and the flange) on the wheelset [N]."""
+        f = -self.grav_stiffness * yr
+        if self.flange_stiffness:
+            f = f + flange_force(yr, self.flange_clearance, self.flange_stiffness)
+        return f
+
+    def wheelset_forces(self, y, psi, ydot, psidot, ya, curvature):
+        """Lateral force [N] and yaw moment [N m] of the rails on the wheelset.
+
+        ``y``, ``psi``: displacement and yaw in the wheelset's own track frame; ``ya``:
+        lateral alignment under it [m]; ``curvature`` [1/m].
+        """
+        yr = y - ya
+        xi_x, xi_y, phi = self.creepages(yr, psi, ydot, psidot, curvature)
+        Fx, Fy = self.wheel_forces(xi_x, xi_y, phi)
+        lateral = (Fy[..., 0] + Fy[..., 1]) + self.normal_lateral(yr)
+        yaw = self.half_gauge * (Fx[..., 1] - Fx[..., 0])
+        return lateral, yaw
+
+    def wheel_quantities(self, y, psi, ydot, psidot, ya, curvature) -> dict:
+        """Per-wheel creepages, creep forces, lateral force on the rail ``Y`` and Tγ.
+
+        Returns a dict of arrays (..., 2) [left, right]: ``xi_x``, ``xi_y`` [-],
+        ``phi`` [rad/m], ``Fx``, ``Fy`` (rail on wheel) [N], ``Y`` (wheel on rail,
+        lateral: minus the creep force minus half the wheelset's normal-force term) [N]
+        and ``tgamma`` [N].
+        """
+        from railmj.contact.damage import tgamma
+
+        yr = y - ya
+        xi_x, xi_y, phi = self.creepages(yr, psi, ydot, psidot, curvature)
+        Fx, Fy = self.wheel_forces(xi_x, xi_y, phi)
+        xy = np.broadcast_to(xi_y[..., None], xi_x.shape)
+        half_normal = 0.5 * self.normal_lateral(yr)[..., None]
+        return {
+            "xi_x": xi_x,
+            "xi_y": np.array(xy),
+            "phi": np.array(np.broadcast_to(phi[..., None], xi_x.shape)),
+            "Fx": Fx,
+            "Fy": Fy,
+            "Y": -(Fy + half_normal),
+            "tgamma": tgamma(Fx, Fy, xi_x, xy),
+        }
+
+    def decay_rate(self, mass: float, yaw_inertia: float) -> float:
+        """Fastest creep decay rate [1/s]: ``max(2 f22/(V m), 2 f11 e²/(V Izz))``."""
+        lat = 2.0 * self.f22 / (self.speed * mass)
+        yaw = 2.0 * self.f11 * self.half_gauge**2 / (self.speed * yaw_inertia)
+        return max(lat, yaw)
+
+
+def flange_force(y, clearance: float = 9.1e-3, stiffness: float = 14.6e6):
+    """Dead-band flange contact spring on a wheelset's lateral displacement.
+
+    ``F = -k0 (|y| - delta) sign(y)`` for ``|y| > delta``, else 0: the lateral force on
+    the wheelset, restoring it towards the track centre. The defaults (9.1 mm,
+    14.6 MN/m) are representative values from the hunting literature.
+
+    Parameters
+    ----------
+    y : float or array_like, shape (nwheelset,)
+        Lateral displacement of the wheelset relative to the track [m].
+    clearance : float
+        Flangeway clearance delta [m].
+    stiffness : float
+        Flange contact stiffness k0 [N/m].
+
+    Returns
+    -------
+    float or ndarray
+        Lateral force on the wheelset [N].
+    """
+    return -stiffness * np.copysign(np.maximum(np.abs(y) - clearance, 0.0), y)
+
+
+def kinematic_wavelength(r0, e, conicity):
+    """Klingel's kinematic wavelength ``Lambda = 2 pi sqrt(r0 e / lambda)``.
+
+    Parameters
+    ----------
+    r0 : float or array_like
+        Nominal rolling radius [m].
+    e : float or array_like
+        Half distance between the contact points [m].
+    conicity : float or array_like
+        (Equivalent) conicity [-], > 0.
+
+    Returns
+    -------
+    float or ndarray
+        Wavelength [m]; a free wheelset at speed V oscillates at ``V / Lambda``.
+
+    Examples
+    --------
+    >>> round(float(kinematic_wavelength(0.45, 0.7, 0.2)), 3)
+    7.885
+    """
+    r0 = _positive("r0", r0, "m")
+    e = _positive("e", e, "m")
+    lam = _positive("conicity", conicity, "-")
+    return 2.0 * np.pi * np.sqrt(r0 * e / lam)
+
+
+def contact_angle_parameter(ac, conicity, lambda0):
+    """Contact angle parameter ``epsilon = ac (lambda - lambda0)`` (docs/contact.md).
+
+    Parameters
+    ----------
+    ac : float
+        Contact angle constant [-] (50.7 for the seed model).
+    conicity : float or array_like
+        Wheel conicity lambda [-].
+    lambda0 : float
+        Base cone angle [-].
+
+    Returns
+    -------
+    float or ndarray
+        epsilon [-].
+    """
+    ac = check_positive("ac", ac, "-")
+    lam = _positive("conicity", conicity, "-")
+    lambda0 = check_positive("lambda0", lambda0, "-", allow_zero=True)
+    return ac * (lam - lambda0)
+
+
+def gravitational_stiffness(epsilon, e, N, f23, r0):
+    """Lateral gravitational stiffness of a wheelset with spin, ``(2 eps/e)(N - f23/r0)``.
+
+    The lateral force on the wheelset is ``-k y`` with k this value (docs/contact.md:
+    ``-(2 eps / e)(N - f23 / r0) y``); the spin term ``f23 / r0`` lowers the stiffness.
+
+    Parameters
+    ----------
+    epsilon : float or array_like
+        Contact angle parameter [-] (:func:`contact_angle_parameter`).
+    e : float
+        Half distance between the contact points [m].
+    N : float or array_like
+        Normal load per contact [N].
+    f23 : float or array_like
+        Lateral/spin creep coefficient [N m].
+    r0 : float
+        Nominal rolling radius [m].
+
+    Returns
+    -------
+    float or ndarray
+        Stiffness per wheelset [N/m]; positive (restoring) when ``N > f23 / r0``.
+    """
+    epsilon = _finite("epsilon", epsilon, "-")
+    e = check_positive("e", e, "m")
+    N = _positive("N", N, "N")
+    f23 = _positive("f23", f23, "N m", allow_zero=True)
+    r0 = check_positive("r0", r0, "m")
+    return _scalar_out(np.asarray(2.0 * epsilon / e * (N - f23 / r0)))

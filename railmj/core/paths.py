@@ -1,0 +1,118 @@
+"""Where railmj's shipped data lives, and the checks of every path a user gives.
+
+:func:`input_file`, :func:`output_file` and :func:`output_folder_target` are called on
+every command-line path (config, job, CSV, model, ``--out``, ``--rerun``, checkpoint)
+before anything runs, so a path that cannot work is refused in one line (exit 2)
+instead of after the simulation.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from functools import cache
+from importlib import resources
+from pathlib import Path
+
+from railmj.core.errors import DataFileNotFoundError, OutputError
+
+__all__ = ["input_file", "mjcf_path", "output_file", "output_folder_target"]
+
+
+@cache
+def _mjcf_root() -> Path:
+    return Path(str(resources.files("railmj.mjcf")))
+
+
+def mjcf_path(*parts: str) -> Path:
+    """Path of a shipped file under ``mjcf/``, e.g. ``mjcf_path("two_axle", "vehicle.xml")``."""
+    p = _mjcf_root().joinpath(*parts)
+    if not p.exists():
+        raise DataFileNotFoundError(f"shipped model file {'/'.join(parts)!r} not found at {p}")
+    return p
+
+
+def _as_path(path, what: str) -> Path:
+    if not isinstance(path, str | os.PathLike) or not str(path).strip():
+        raise DataFileNotFoundError(f"{what} must be a file path, got {path!r}")
+    if "\x00" in str(path):
+        raise DataFileNotFoundError(f"{what} must be a file path, got {str(path)!r} (a NUL byte)")
+    return Path(path)
+
+
+def input_file(path, what: str) -> Path:
+    """``path`` as a :class:`~pathlib.Path` if it is an existing, readable regular file;
+    otherwise :class:`~railmj.core.errors.DataFileNotFoundError` saying which of those it is
+    not (``what`` names it: "config file", "vehicle.file", ...)."""
+    p = _as_path(path, what)
+    try:
+        if p.is_dir():
+            raise DataFileNotFoundError(f"{what} {str(p)!r} is a folder, not a file")
+        if not p.exists():
+            raise DataFileNotFoundError(f"{what} {str(p)!r} does not exist")
+        if not p.is_file():
+            raise DataFileNotFoundError(f"{what} {str(p)!r} is not a regular file")
+        with p.open("rb"):
+            pass
+    except PermissionError:
+        raise DataFileNotFoundError(
+            f"{what} {str(p)!r} cannot be read (permission denied)"
+        ) from None
+    except OSError as exc:
+        if isinstance(exc, DataFileNotFoundError):
+            raise
+        raise DataFileNotFoundError(f"{what} {str(p)!r} cannot be read: {exc.strerror}") from None
+    return p
+
+
+def _probe(folder: Path, what: str, target: Path) -> None:
+    """Create and remove a temporary file in ``folder``: the one sure test that it is
+    writable (permissions, a read-only file system, root or not)."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".railmj-probe-", dir=folder)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise OutputError(
+            f"{what} {str(target)!r} cannot be written: {exc.strerror or exc}"
+        ) from None
+
+
+def output_file(path, what: str, make_parents: bool = False) -> Path:
+    """``path`` if a file can be written there: not a folder, its folder existing and
+    writable (checked by writing a probe), else :class:`~railmj.core.errors.OutputError`.
+    With ``make_parents`` the folder may be missing (the writer creates it): its nearest
+    existing ancestor must be a writable folder."""
+    p = _as_path(path, what)
+    if p.is_dir():
+        raise OutputError(f"{what} {str(p)!r} is a folder; give a file name")
+    if make_parents:
+        output_folder_target(p.parent, what)
+        return p
+    parent = p.parent
+    if not parent.exists():
+        raise OutputError(f"{what} {str(p)!r}: its folder {str(parent)!r} does not exist")
+    if not parent.is_dir():
+        raise OutputError(f"{what} {str(p)!r}: {str(parent)!r} is a file, not a folder")
+    _probe(parent, what, p)
+    return p
+
+
+def output_folder_target(path, what: str) -> tuple[Path, Path]:
+    """Check that ``path`` can be an output folder: it is a writable folder, or it
+    does not exist and its nearest existing ancestor is a writable folder. Returns
+    ``(path, that ancestor)``; raises :class:`~railmj.core.errors.OutputError`."""
+    p = _as_path(path, what)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"{what} {str(p)!r} is a file, not a folder")
+    anc = p
+    while not anc.exists():
+        if anc.parent == anc:
+            break
+        anc = anc.parent
+    if not anc.is_dir():
+        raise OutputError(
+            f"{what} {str(p)!r} cannot be created: {str(anc)!r} is a file, not a folder"
+        )
+    _probe(anc, what, p)
+    return p, anc

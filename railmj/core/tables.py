@@ -1,0 +1,200 @@
+"""TOML configuration: loading, dotted ``--set`` overrides, key checking.
+
+Values are SI unless a key's name carries its unit (``*_mm``, ``*_kmh``). ``--set``
+takes ``dotted.key=value`` where value is parsed as a TOML value (``2e6``, ``"Ly4"``,
+``true``, ``[2, 1, 6, 1]``); a bare word that is not valid TOML is taken as a string.
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from railmj.core.errors import ConfigError, DataFileNotFoundError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["apply_overrides", "check_keys", "deep_merge", "load_toml", "parse_set", "to_toml"]
+
+
+_TOML_CACHE: dict[tuple, dict] = {}
+
+
+def load_toml(path: str | Path, what: str = "config file") -> dict[str, Any]:
+    """Read a TOML file; a missing path, a folder or an unreadable file ->
+    DataFileNotFoundError, bad TOML or not UTF-8 -> ConfigError (``what`` names the
+    file in the message).
+
+    A file read before and unchanged since (same size and modification time) is served
+    from memory (a copy): an optimiser resolves the same vehicle file for every
+    candidate.
+    """
+    from railmj.core.paths import input_file
+
+    p = input_file(path, what)
+    st = p.stat()
+    key = (str(p), st.st_ino, st.st_size, st.st_mtime_ns)
+    cached = _TOML_CACHE.get(key)
+    if cached is not None:
+        return tree_copy(cached)
+    try:
+        with p.open("rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{what} {str(p)!r} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{what} {str(p)!r} is not UTF-8 text: {exc}") from None
+    except OSError as exc:
+        raise DataFileNotFoundError(f"{what} {str(p)!r} cannot be read: {exc}") from None
+    if len(_TOML_CACHE) > 64:
+        _TOML_CACHE.clear()
+    _TOML_CACHE[key] = tree_copy(data)
+    return data
+
+
+def parse_set(item: str) -> tuple[list[str], Any]:
+    """Parse ``a.b.c=value`` into (["a", "b", "c"], value)."""
+    if "=" not in item:
+        raise ConfigError(f"--set needs dotted.key=value, got {item!r}")
+    key, raw = item.split("=", 1)
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set key must be dotted names like speed or track.seed, got {key!r}")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key.split("."), value
+
+
+def apply_overrides(config: dict, items: Iterable[str], allowed: Mapping | None = None) -> dict:
+    """Apply ``--set`` items; with ``allowed`` (a nested dict of known keys) unknown keys
+    raise ConfigError naming the key and listing the known ones at that level."""
+    out = copy.deepcopy(config)
+    for item in items:
+        path, value = parse_set(item)
+        node = out
+        ref = allowed
+        for depth, part in enumerate(path):
+            last = depth == len(path) - 1
+            if ref is not None and ref is not ANY:
+                if part not in ref:
+                    where = ".".join(path[:depth]) or "top level"
+                    raise ConfigError(
+                        f"unknown --set key {'.'.join(path)!r}: {part!r} is not a key of "
+                        f"{where}; known keys: {sorted(ref)}"
+                    )
+                ref = ref[part]
+            if last:
+                node[part] = value
+            else:
+                nxt = node.get(part)
+                if not isinstance(nxt, dict):
+                    nxt = {}
+                    node[part] = nxt
+                node = nxt
+    return out
+
+
+class _Any(dict):
+    """Marker: any key is allowed below this point (checked by the consumer)."""
+
+
+ANY = _Any()
+
+
+def check_keys(config: Mapping, allowed: Mapping, where: str = "") -> None:
+    """Raise ConfigError for any key of ``config`` not in ``allowed`` (recursively)."""
+    if not isinstance(config, Mapping):
+        raise ConfigError(f"{where.rstrip('.') or 'the top level'} must be a table, got {config!r}")
+    for k, v in config.items():
+        if k not in allowed:
+            raise ConfigError(
+                f"unknown config key {where + k!r}; known keys"
+                f"{' of ' + where.rstrip('.') if where else ''}: {sorted(allowed)}"
+            )
+        sub = allowed[k]
+        if isinstance(v, Mapping) and isinstance(sub, Mapping) and sub is not ANY:
+            check_keys(v, sub, f"{where}{k}.")
+
+
+_ATOMS = frozenset({str, int, float, bool, type(None)})
+
+
+def tree_copy(x: Any) -> Any:
+    """A deep copy of plain config data (tables, lists, scalars) — what
+    ``copy.deepcopy`` does for it, several times faster; other objects are deep-copied."""
+    t = type(x)
+    if t in _ATOMS:
+        return x
+    if t is dict or isinstance(x, Mapping):
+        return {k: tree_copy(v) for k, v in x.items()}
+    if t is list:
+        return [tree_copy(v) for v in x]
+    if t is tuple:
+        return tuple(tree_copy(v) for v in x)
+    return copy.deepcopy(x)
+
+
+def deep_merge(base: Mapping, update: Mapping) -> dict:
+    """Recursive dict merge (``update`` wins); a new tree sharing nothing with either."""
+    out = {k: tree_copy(v) for k, v in base.items() if k not in update}
+    for k, v in update.items():
+        if isinstance(v, Mapping) and isinstance(base.get(k), Mapping):
+            out[k] = deep_merge(base[k], v)
+        else:
+            out[k] = tree_copy(v)
+    return out
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float):
+        r = repr(float(v)) if isinstance(v, float) else str(v)
+        return {"inf": "inf", "-inf": "-inf", "nan": "nan"}.get(r, r)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ConfigError(f"cannot write {v!r} ({type(v).__name__}) to TOML")
+
+
+def _key(k: str) -> str:
+    """A TOML key: bare if it can be, else quoted (e.g. ``"lateral.c"``)."""
+    import re
+
+    k = str(k)
+    if re.fullmatch(r"[A-Za-z0-9_-]+", k):
+        return k
+    return '"' + k.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def to_toml(config: Mapping, _prefix: str = "") -> str:
+    """Serialise a nested dict of TOML-compatible values (tables after plain keys)."""
+    lines = []
+    tables = []
+    arrays_of_tables = []
+    for k, v in config.items():
+        if isinstance(v, Mapping):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
+            arrays_of_tables.append((k, v))
+        else:
+            lines.append(f"{_key(k)} = {_toml_value(v)}")
+    out = "\n".join(lines)
+    for k, v in tables:
+        name = f"{_prefix}{_key(k)}"
+        body = to_toml(v, name + ".")
+        out += f"\n\n[{name}]\n{body}" if body.strip() else f"\n\n[{name}]"
+    for k, items in arrays_of_tables:
+        name = f"{_prefix}{_key(k)}"
+        for item in items:
+            out += f"\n\n[[{name}]]\n{to_toml(item, name + '.')}"
+    return out.strip() + "\n" if not _prefix else out.strip()

@@ -1,0 +1,1 @@
+"""What leaves a run for a person: rerun recordings and HTML report pages."""

@@ -1,0 +1,436 @@
+"""Rerun recordings of runs of any vehicle for offline replay (``rerun run.rrd``).
+
+:func:`record_run` turns a :class:`~railmj.sim.simulate.RunResult` into the bodies, track
+lines and plots of :func:`railmj.io.recording.run_part` and writes them with
+:func:`railmj.io.recording.write_recording` (atomically: temporary file, then rename).
+
+From track coordinates to the world
+-----------------------------------
+The run's coordinates are track-following: each body's displacements and angles are
+measured from the design centre line at its own station ``s``. The recording puts the
+centre line into the world by integrating the design heading
+``theta(s) = int kappa ds`` and the position ``P(s) = int (cos theta, sin theta) ds``
+(trapezoidal rule on a grid of at most 5 cm), starting at the carbody's first station
+with ``theta = 0`` (the run starts along +x). A body at station ``s`` with lateral
+displacement ``y`` and yaw ``psi`` is drawn at
+
+    ``P(s) + e y n(s)``,  yaw ``theta(s) + e psi``,  ``n = (-sin theta, cos theta)``,
+
+at its centre-of-mass height plus ``e`` times its vertical displacement, rolled and
+pitched by ``e`` times its roll and pitch, with the exaggeration factor ``e`` (default
+50: the motions are millimetres). Wheelsets are drawn with their prescribed vertical
+motion and roll. The flywheels of inerter networks are carried by the body their
+network's first end belongs to, at the position the network was realised at, and turn
+about their own axis by ``e`` times their hinge angle (a flywheel's angle is a
+suspension extension divided by its radius, so it is exaggerated with the
+displacements); a dark bar across each disc makes the turning visible. The rails are
+drawn at ``±half_gauge`` from a centre line that carries the lateral alignment
+irregularity, exaggerated by the same factor. The plots are true scale.
+
+Positions are logged relative to the carbody's first position (horizontally; z stays
+the height above the rail top) because rerun stores them as 32-bit floats.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from railmj.core.errors import ConfigError, ParameterError, check_positive
+from railmj.io.recording import BodyTrace, run_part, write_recording
+from railmj.sim.simulate import RunResult
+from railmj.track import Track, make_track
+
+__all__ = ["DEFAULT_EXAGGERATION", "MAX_FRAMES", "UNITS", "record_run"]
+
+DEFAULT_EXAGGERATION = 50.0
+"""Default factor on displacements, angles and flywheel angles in the 3D view."""
+
+MAX_FRAMES = 20_000
+"""Frames written when ``decimate`` is not given: every k-th sample, k the smallest
+that keeps the count at or below this."""
+
+UNITS = {
+    "accel_y": "m/s²",
+    "accel_z": "m/s²",
+    "creep_fy": "N",
+    "creep_fx": "N",
+    "tgamma": "N",
+    "Y": "kN",
+    "Q": "kN",
+    "Y_contact": "kN",
+    "Q_contact": "kN",
+    "Y_over_Q": "-",
+    "displacement": "mm",
+    "yaw": "mrad",
+    "roll": "mrad",
+    "pitch": "mrad",
+}
+"""Unit of each plot group of a run recording."""
+
+_WHEEL_OVERHANG = 0.1  # each wheel's tread beyond its contact point
+_FLYWHEEL_LENGTH = 0.04  # the realised flywheel geom (railmj.networks.realise) is 2 x 0.02 m
+_FLYWHEEL_STACK = 0.06  # lateral pitch of a network's second, third ... flywheel
+_HEADING_STEP = 0.05  # grid of the heading integration
+_LINE_STEP = 0.25  # spacing of the track line points (shortest random wavelength 1 m)
+_MAX_GRID = 1_000_000
+_MAX_LINE_POINTS = 100_000
+_LINE_MARGIN = 2.0  # track drawn this far beyond the vehicle's ends
+
+_COLORS = {
+    "carbody": (190, 200, 212),
+    "bogie": (70, 85, 110),
+    "wheelset": (70, 70, 75),
+    "flywheel": (230, 150, 25),
+    "spoke": (60, 40, 10),
+}
+
+
+def _check_result(result: object) -> int:
+    """Check the arrays :func:`record_run` reads; return the number of samples."""
+    if not isinstance(result, RunResult):
+        raise ParameterError(f"result must be a RunResult, got {type(result).__name__}")
+    t = np.asarray(result.time)
+    if t.ndim != 1 or t.size < 2:
+        raise ParameterError(f"result.time must have shape (n,) with n >= 2 [s], got {t.shape}")
+    n = t.size
+    if np.shape(result.track_s) != (n,):
+        raise ParameterError(
+            f"result.track_s must have shape (n,) with n = len(result.time) = {n}, "
+            f"got {np.shape(result.track_s)}"
+        )
+    for name, a in result.signals.items():
+        if np.shape(a) != (n,):
+            raise ParameterError(
+                f"result.signals[{name!r}] must have shape (n,) with n = len(result.time) "
+                f"= {n}, got {np.shape(a)}"
+            )
+    for name, a in result.flywheels.items():
+        if np.shape(a) != (n,):
+            raise ParameterError(
+                f"result.flywheels[{name!r}] must have shape (n,) with n = "
+                f"len(result.time) = {n} [rad], got {np.shape(a)}"
+            )
+    return n
+
+
+def _decimation(decimate: object, n: int) -> int:
+    if decimate is None:
+        return max(1, math.ceil(n / MAX_FRAMES))
+    if isinstance(decimate, bool) or not isinstance(decimate, (int, np.integer)) or decimate < 1:
+        raise ParameterError(
+            f"decimate must be an integer >= 1 (keep every k-th sample) or None, got {decimate!r}"
+        )
+    return int(decimate)
+
+
+def _cumtrapz(values: np.ndarray, step: float) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(0.5 * step * (values[1:] + values[:-1]))])
+
+
+class _Centreline:
+    """The design centre line in the world: heading and position as functions of s."""
+
+    def __init__(self, track: Track, s_lo: float, s_hi: float, s_ref: float) -> None:
+        num = int(math.ceil((s_hi - s_lo) / _HEADING_STEP)) + 1
+        num = min(max(num, 2), _MAX_GRID)
+        self.s = np.linspace(s_lo, s_hi, num)
+        step = float(self.s[1] - self.s[0])
+        theta = _cumtrapz(track.sample(self.s).curvature, step)
+        theta -= np.interp(s_ref, self.s, theta)
+        x = _cumtrapz(np.cos(theta), step)
+        y = _cumtrapz(np.sin(theta), step)
+        self.theta = theta
+        self.x = x - np.interp(s_ref, self.s, x)
+        self.y = y - np.interp(s_ref, self.s, y)
+
+    def place(self, s: np.ndarray, lateral: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World ``(x, y)`` points of shape ``(len(s), 2)`` and headings [rad] of
+        points ``lateral`` [m] to the left of the centre line at stations ``s`` [m]."""
+        theta = np.interp(s, self.s, self.theta)
+        x = np.interp(s, self.s, self.x) - np.sin(theta) * lateral
+        y = np.interp(s, self.s, self.y) + np.cos(theta) * lateral
+        return np.column_stack([x, y]), theta
+
+
+def _quat(yaw, pitch=None, roll=None) -> np.ndarray:
+    """``q_z(yaw) q_y(pitch) q_x(roll)``, (n, 4) in MuJoCo order ``(w, x, y, z)``."""
+    n = len(yaw)
+    pitch = np.zeros(n) if pitch is None else pitch
+    roll = np.zeros(n) if roll is None else roll
+    cz, sz = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
+    cy, sy = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
+    cx, sx = np.cos(0.5 * roll), np.sin(0.5 * roll)
+    return np.column_stack(
+        [
+            cz * cy * cx + sz * sy * sx,
+            cz * cy * sx - sz * sy * cx,
+            cz * sy * cx + sz * cy * sx,
+            sz * cy * cx - cz * sy * sx,
+        ]
+    )
+
+
+def _with_height(xy: np.ndarray, z) -> np.ndarray:
+    return np.column_stack([xy, np.broadcast_to(z, (len(xy),))])
+
+
+def _body_shape(veh, name: str) -> tuple[str, tuple[float, ...], float]:
+    """Primitive, size and vertical offset of a body's drawing, from its model geoms."""
+    m = veh.model
+    for ws in veh.wheelsets:
+        if ws.body.name == name:
+            c = ws.contact
+            return "cylinder", (c.rolling_radius, 2.0 * (c.half_gauge + _WHEEL_OVERHANG)), 0.0
+    bid = m.body(name).id
+    for g in range(m.ngeom):
+        if m.geom_bodyid[g] == bid and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            return "box", tuple(float(x) for x in m.geom_size[g]), float(m.geom_pos[g][2])
+    return "box", (0.5, 0.5, 0.5), 0.0
+
+
+def _signal(result, name, keep):
+    return np.asarray(result.signals[name], dtype=float)[keep]
+
+
+def _bodies(result: RunResult, keep, line: _Centreline, e: float):
+    """Every body and flywheel; returns them and the origin subtracted."""
+    veh = result.vehicle
+    s = np.asarray(result.track_s, dtype=float)[keep]
+    zero = np.zeros(len(s))
+    placed: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    traces: list[BodyTrace] = []
+    origin = None
+    wheel_of = {ws.body.name: i for i, ws in enumerate(veh.wheelsets)}
+    for body in veh.bodies.values():
+        j = body.joints
+
+        def q(kind, j=j):
+            return _signal(result, j[kind], keep) if kind in j else zero
+
+        xy, theta = line.place(s + body.station, e * q("y"))
+        if origin is None:
+            origin = xy[0].copy()
+        if body.name in wheel_of:
+            i = wheel_of[body.name]
+            z = e * np.asarray(result.inputs["zw"])[keep, i]
+            roll = e * np.asarray(result.inputs["phiw"])[keep, i]
+        else:
+            z, roll = e * q("z"), e * q("phi")
+        yaw = theta + e * q("psi")
+        shape, size, dz = _body_shape(veh, body.name)
+        kind = body.name.rstrip("0123456789")
+        height = body.height + z
+        traces.append(
+            BodyTrace(
+                body.name,
+                shape,
+                size,
+                _with_height(xy - origin, height + dz),
+                _quat(yaw, e * q("theta"), roll),
+                color=_COLORS.get(kind),
+            )
+        )
+        placed[body.name] = (xy - origin, yaw, height)
+    _flywheels(result, keep, placed, traces, e)
+    return traces, origin
+
+
+def _flywheels(result: RunResult, keep, placed, traces, e: float) -> None:
+    veh = result.vehicle
+    m = veh.model
+    host_of_joint = {jn: b.name for b in veh.bodies.values() for jn in b.joints.values()}
+    r = veh.coupling.radius
+    for net in veh.bound:
+        host = next(host_of_joint[j] for j in net.handle.terminal if j in host_of_joint)
+        body = veh.bodies[host]
+        xy, yaw, height = placed[host]
+        for k, rec in enumerate(net.handle.flywheels):
+            if rec.body not in result.flywheels:
+                continue
+            px, py, pz = (float(v) for v in m.body_pos[m.body(rec.body).id])
+            dx = px - body.station
+            dy = py + math.copysign(k * _FLYWHEEL_STACK, py if py else 1.0)
+            c, sn = np.cos(yaw), np.sin(yaw)
+            pos = _with_height(xy + np.column_stack([c * dx - sn * dy, sn * dx + c * dy]),
+                               height + (pz - body.height))  # fmt: skip
+            spin = e * np.asarray(result.flywheels[rec.body])[keep]
+            cz, sz = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
+            cy, sy = np.cos(0.5 * spin), np.sin(0.5 * spin)
+            quat = np.column_stack([cz * cy, -sz * sy, cz * sy, sz * cy])  # q_z(yaw) q_y(spin)
+            traces.append(
+                BodyTrace(
+                    f"flywheel/{rec.body}",
+                    "cylinder",
+                    (r, _FLYWHEEL_LENGTH),
+                    pos,
+                    quat,
+                    color=_COLORS["flywheel"],
+                )  # fmt: skip
+            )
+            # A spinning disc looks still; a bar across its faces shows the turning.
+            traces.append(
+                BodyTrace(
+                    f"flywheel/{rec.body}_spoke",
+                    "box",
+                    (0.9 * r, 0.5 * _FLYWHEEL_LENGTH + 0.005, 0.15 * r),
+                    pos,
+                    quat,
+                    color=_COLORS["spoke"],
+                )
+            )
+
+
+def _track_lines(track: Track, line, s_lo, s_hi, half_gauge, e, origin):
+    num = int(math.ceil((s_hi - s_lo) / _LINE_STEP)) + 1
+    s = np.linspace(s_lo, s_hi, min(max(num, 2), _MAX_LINE_POINTS))
+    alignment = e * track.sample(s).lateral
+    centre, _ = line.place(s, alignment)
+    left, _ = line.place(s, alignment + half_gauge)
+    right, _ = line.place(s, alignment - half_gauge)
+    return (
+        _with_height(centre - origin, 0.0),
+        [_with_height(left - origin, 0.0), _with_height(right - origin, 0.0)],
+    )
+
+
+def _scalars(result: RunResult, keep) -> dict[str, np.ndarray]:
+    veh = result.vehicle
+    vertical = any("z" in b.joints for b in veh.bodies.values())
+    out = {}
+    for p in veh.points:
+        out[f"accel_y/{p}"] = _signal(result, f"a_y@{p}", keep)
+        if vertical:
+            out[f"accel_z/{p}"] = _signal(result, f"a_z@{p}", keep)
+    for group, q, scale in (
+        ("creep_fy", "Fy", 1.0), ("creep_fx", "Fx", 1.0), ("tgamma", "tgamma", 1.0),
+        ("Y", "Y", 1e-3), ("Q", "Q", 1e-3),
+    ):  # fmt: skip
+        for w in veh.wheel_names:
+            out[f"{group}/{w}"] = scale * _signal(result, f"{q}@{w}", keep)
+    if f"Y_flange@{veh.wheel_names[0]}" in result.signals:  # real-profile contact
+        for w in veh.wheel_names:
+            for part in ("tread", "flange"):
+                out[f"Y_contact/{w}_{part}"] = 1e-3 * _signal(result, f"Y_{part}@{w}", keep)
+                out[f"Q_contact/{w}_{part}"] = 1e-3 * _signal(result, f"Q_{part}@{w}", keep)
+            ratio = _signal(result, f"Y@{w}", keep) / _signal(result, f"Q@{w}", keep)
+            out[f"Y_over_Q/{w}"] = ratio
+    groups = {
+        "y": "displacement",
+        "z": "displacement",
+        "psi": "yaw",
+        "phi": "roll",
+        "theta": "pitch",
+    }
+    for b in veh.bodies.values():
+        for kind, j in b.joints.items():
+            out[f"{groups[kind]}/{j}"] = 1e3 * _signal(result, j, keep)
+    return out
+
+
+def record_run(
+    result: RunResult,
+    path: str | os.PathLike[str],
+    *,
+    exaggeration: float = DEFAULT_EXAGGERATION,
+    decimate: int | None = None,
+    meta: Mapping[str, Any] | None = None,
+    extra_parts: Sequence[Any] = (),
+) -> Path:
+    """Write a rerun recording of a run for offline replay.
+
+    Parameters
+    ----------
+    result : RunResult
+        From :func:`railmj.sim.simulate.simulate`; its ``config`` must hold the track the
+        run used.
+    path : str or os.PathLike
+        Destination ``.rrd`` file (its directory must exist); written atomically.
+    exaggeration : float
+        Factor [-] on displacements, angles and flywheel angles in the 3D view (stated
+        in the recording's ``info``). Plots are true scale.
+    decimate : int, optional
+        Keep every k-th sample; by default the smallest k that writes at most
+        :data:`MAX_FRAMES` frames. Samples are picked, not filtered.
+    meta : mapping, optional
+        Extra rows for the ``info`` table (after the run summary).
+    extra_parts : sequence of RecordingPart
+        Further parts for the same file (e.g. an optimiser's convergence curves,
+        :func:`railmj.io.recording.convergence_part`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ParameterError
+        If ``exaggeration`` is not positive, ``decimate`` is not a positive integer or
+        an array of ``result`` has the wrong shape.
+    ConfigError
+        If ``result.config`` lacks the track.
+
+    Notes
+    -----
+    Entities on the timeline ``time``: ``world/<body>`` for every body of the vehicle
+    (``carbody``, ``bogie1``, ``wheelset1``, ...), ``world/flywheel/<flywheel body>``
+    (with a ``..._spoke`` bar); static ``world/track/{centreline,rail_left,rail_right}``;
+    plots ``plots/accel_y/<point>`` (and ``accel_z``) [m/s²], ``plots/creep_fy/<wheel>``,
+    ``plots/creep_fx/<wheel>``, ``plots/tgamma/<wheel>`` [N], ``plots/Y/<wheel>``,
+    ``plots/Q/<wheel>`` [kN], ``plots/displacement/<coordinate>`` [mm],
+    ``plots/{yaw,roll,pitch}/<coordinate>`` [mrad].
+    """
+    n = _check_result(result)
+    e = check_positive("exaggeration", exaggeration, "-")
+    k = _decimation(decimate, n)
+    try:
+        track = make_track(result.config["track"])
+    except KeyError:
+        raise ConfigError("result.config must hold the run's 'track' config") from None
+    veh = result.vehicle
+    stations = [b.station for b in veh.bodies.values()]
+    s_c = np.asarray(result.track_s, dtype=float)
+    reach = max(abs(x) for x in stations) + 3.0 + _LINE_MARGIN
+    s_lo, s_hi = float(s_c.min()) - reach, float(s_c.max()) + reach
+    if track.s_range is not None:  # the run itself stayed inside, the drawing must too
+        s_lo, s_hi = max(s_lo, track.s_range[0]), min(s_hi, track.s_range[1])
+    line = _Centreline(track, s_lo, s_hi, float(s_c[0]))
+    keep = np.arange(0, n, k)
+    bodies, origin = _bodies(result, keep, line, e)
+    half_gauge = veh.wheelsets[0].contact.half_gauge
+    centre, rails = _track_lines(track, line, s_lo, s_hi, half_gauge, e, origin)
+    scalars = _scalars(result, keep)
+    groups = {k.split("/", 1)[0] for k in scalars}
+    part = run_part(
+        np.asarray(result.time, dtype=float)[keep],
+        bodies,
+        scalars,
+        track_centreline=centre,
+        rails=rails,
+        units={g: u for g, u in UNITS.items() if g in groups},
+        name="run",
+    )
+    carbody = veh.bodies["carbody"]
+    info: dict[str, Any] = {
+        "exaggeration": (
+            f"{e:g}x on displacements, angles and flywheel angles in the 3D view (rails "
+            "include the alignment irregularity, also exaggerated); plots are true scale"
+        ),
+        "frames": f"{keep.size} of {n} samples (every k-th, k = {k}; picked, not filtered)",
+        "world": (
+            "x along the track at t = 0, y to the left, z up from the rail top [m]; "
+            f"origin at the carbody's first position (track s = {s_c[0]:.3f} m); "
+            f"carbody centre of mass at {carbody.height} m"
+        ),
+        **result.summary(),
+        "track_config": dict(result.config["track"]),
+        **(meta or {}),
+    }
+    return write_recording(path, [*extra_parts, part], meta=info)

@@ -1,1 +1,0 @@
-"""Model builders: MJCF data files plus the networks railmj adds through MjSpec."""

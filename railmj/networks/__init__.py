@@ -1,0 +1,3 @@
+"""Suspension networks: their definition (elements and topology), the named layouts,
+their ideal admittances and their MuJoCo realisation.
+"""

@@ -1,0 +1,228 @@
+"""A run config, resolved once into one object that travels down the pipeline.
+
+A run config (TOML or dict)::
+
+    [vehicle]                 # the vehicle: name or data file, plus overrides of its keys
+    name = "two-axle"         # two-axle | four-axle (default two-axle)
+    file = "my_vehicle.toml"  # optional: a data file of one's own
+    [vehicle.suspension.lateral]
+    layout = "Ly4"
+    k = 4.0e5
+    ...
+    [track]                   # any track kind (railmj.track): random, erri-low, curve, ...
+    kind = "random"
+    seed = 1
+    [simulation]
+    speed = 31.0              # m/s
+    duration = 60.0           # s
+    settle = 5.0              # s, left out of the metrics (initial transient)
+    start = "auto"            # m, carbody position on the track at t = 0 (auto: the
+                              # rearmost wheelset at s = 0)
+    integrator = "auto"       # auto | rk4 | implicitfast | implicit | euler
+    timestep = "auto"         # s, or auto (from the fastest first-order rate)
+    metrics_window = []       # [t0, t1] s: metrics over this window instead of
+                              # [settle, end]; a curve run's default is its steady part
+    divergence_limit = 0.5    # m: a lateral displacement beyond this stops the run
+    max_memory = 4.0          # GiB: a run whose estimated memory is larger is refused
+    max_steps = 100000000     # a run of more integrator steps is refused
+    [simulation.initial]      # initial displacements of named coordinates, m or rad
+    y1 = 0.002
+    [output]
+    rerun = "run.rrd"         # also write a recording (same as --rerun)
+
+:func:`resolve_config` checks every field once (type, unit, range), fills the
+defaults, makes file paths absolute (relative to the config file's folder) and loads
+the vehicle's parameter table: the :class:`RunConfig` it returns is what a run used.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from railmj.core.errors import ConfigError, ParameterError
+from railmj.core.schema import Choice, Int, Num, NumList, Table, Text, validate
+from railmj.core.tables import tree_copy
+from railmj.vehicles import load_vehicle_params
+
+__all__ = [
+    "DEFAULT_SIMULATION",
+    "MAX_MEMORY_GIB",
+    "MAX_STEPS",
+    "RunConfig",
+    "absolute_paths",
+    "resolve_config",
+]
+
+#: default of ``simulation.max_memory`` [GiB]: a run whose estimated memory (state,
+#: sensor and signal histories, track tables) is larger is refused before it starts
+MAX_MEMORY_GIB = 4.0
+#: default of ``simulation.max_steps``: a run of more integrator steps is refused
+MAX_STEPS = 100_000_000
+#: largest |position| on a track railmj accepts [m] (``simulation.start``): far beyond
+#: any line, and where a double still resolves 1e-6 m
+MAX_POSITION = 1.0e9
+#: largest |initial displacement| of a coordinate [m or rad]
+MAX_INITIAL = 1.0
+
+SIMULATION_SCHEMA = {
+    "speed": Num("m/s", default=31.0, lo=0.0, lo_open=True, hi=200.0),
+    "duration": Num("s", default=30.0, lo=0.0, lo_open=True),
+    "settle": Num("s", default=5.0, lo=0.0),
+    "start": Num("m", default="auto", auto=True, lo=-MAX_POSITION, hi=MAX_POSITION),
+    "integrator": Choice(("auto", "rk4", "implicitfast", "implicit", "euler"), default="auto"),
+    "timestep": Num("s", default="auto", auto=True, lo=0.0, lo_open=True, hi=0.1),
+    "metrics_window": NumList(Num("s", lo=0.0), default=[]),
+    "divergence_limit": Num("m", default=0.5, lo=0.0, lo_open=True),
+    "max_memory": Num("GiB", default=MAX_MEMORY_GIB, lo=0.0, lo_open=True),
+    "max_steps": Int(default=MAX_STEPS, lo=1),
+    "initial": Table(default={}),
+}
+_INITIAL = Num("m or rad", lo=-MAX_INITIAL, hi=MAX_INITIAL)
+
+OUTPUT_SCHEMA = {
+    "rerun": Text(default=None, doc="recording to write (same as --rerun)"),
+    "exaggeration": Num("-", default=None, lo=0.0, lo_open=True, hi=1e6),
+    "decimate": Int(default=None, lo=1),
+}
+#: defaults of the ``[simulation]`` table
+DEFAULT_SIMULATION = {k: v.default for k, v in SIMULATION_SCHEMA.items()}
+
+
+@dataclass
+class RunConfig:
+    """A resolved run config (see the module docstring).
+
+    ``vehicle`` is the vehicle's full parameter table (with ``_dir``, the folder of its
+    data file), ``track`` the track table, ``simulation`` the checked simulation table
+    with defaults filled in, ``output`` the output options.
+    """
+
+    vehicle: dict
+    track: dict
+    simulation: dict
+    output: dict
+    source: dict
+
+    @property
+    def speed(self) -> float:
+        return float(self.simulation["speed"])
+
+    def to_dict(self) -> dict:
+        """The config as run, re-runnable (``config.toml`` of ``--out``)."""
+        veh = {k: v for k, v in self.vehicle.items() if not k.startswith("_")}
+        return {
+            "vehicle": veh,
+            "track": copy.deepcopy(self.track),
+            "simulation": copy.deepcopy(self.simulation),
+            **({"output": copy.deepcopy(self.output)} if self.output else {}),
+        }
+
+    def with_changes(self, simulation: Mapping | None = None, vehicle: Mapping | None = None):
+        """A copy with simulation and/or vehicle values changed (checked again)."""
+        src = copy.deepcopy(self.to_dict())
+        if simulation:
+            src["simulation"].update(simulation)
+        if vehicle:
+            from railmj.core.tables import deep_merge
+
+            src["vehicle"] = deep_merge(src["vehicle"], vehicle)
+        return resolve_config(src)
+
+
+_TOP = {"vehicle", "track", "simulation", "output", "method"}
+_METHOD = Choice(("time", "frequency"))
+
+
+def load_run_config(path, overrides=()) -> dict:
+    """A run config from its TOML file (relative paths resolved against the file's
+    folder; ``None`` for the defaults) with ``--set``-style ``overrides`` applied."""
+    from railmj.core.tables import apply_overrides, load_toml
+
+    cfg = load_toml(path) if path else {}
+    if path:
+        cfg = absolute_paths(cfg, Path(path).resolve().parent)
+    return apply_overrides(cfg, list(overrides))
+
+
+def absolute_paths(config: Mapping, base_dir: str | Path) -> dict:
+    """The config with ``vehicle.file`` and ``track.path`` (and the paths of summed
+    tracks) made absolute relative to ``base_dir`` (a config file's folder)."""
+    cfg = copy.deepcopy(dict(config))
+    base = Path(base_dir)
+
+    def fix(table: Any, key: str) -> None:
+        if isinstance(table, dict) and isinstance(table.get(key), str):
+            p = Path(table[key])
+            if not p.is_absolute():
+                table[key] = str(base / p)
+
+    fix(cfg.get("vehicle"), "file")
+    veh = cfg.get("vehicle")
+    contact = veh.get("contact") if isinstance(veh, dict) else None
+    profiles = contact.get("profiles") if isinstance(contact, dict) else None
+    if isinstance(profiles, dict):
+        from railmj.contact.profiles import is_shipped_name
+
+        for key in ("wheel", "rail"):
+            if not is_shipped_name(profiles.get(key)):
+                fix(profiles, key)
+    track = cfg.get("track")
+    fix(track, "path")
+    if isinstance(track, dict):
+        for sub in track.get("tracks", []) or []:
+            fix(sub, "path")
+    return cfg
+
+
+def resolve_config(config: Mapping | RunConfig) -> RunConfig:
+    """Check a run config once and fill its defaults (see the module docstring)."""
+    if isinstance(config, RunConfig):
+        return config
+    if not isinstance(config, Mapping):
+        raise ConfigError(f"a run config must be a table, got {type(config).__name__}")
+    unknown = [k for k in config if k not in _TOP]
+    if unknown:
+        raise ConfigError(f"unknown config key {unknown[0]!r}; known keys: {sorted(_TOP)}")
+    src = tree_copy(config)
+    if "method" in src:
+        _METHOD.check("method", src["method"])
+    veh = src.get("vehicle", {})
+    if not isinstance(veh, Mapping):
+        raise ConfigError(f"vehicle must be a table, got {veh!r}")
+    veh = dict(veh)
+    file = veh.pop("file", None)
+    if file is not None and not isinstance(file, str):
+        raise ConfigError(f"vehicle.file must be a path (a string), got {file!r}")
+    params = load_vehicle_params(file, veh)
+    if file is not None:
+        params["file"] = str(file)
+    sim = validate(src.get("simulation", {}), SIMULATION_SCHEMA, "simulation.")
+    if sim["settle"] >= sim["duration"]:
+        raise ParameterError(
+            f"simulation.settle ({sim['settle']} s) must be shorter than simulation.duration "
+            f"({sim['duration']} s)"
+        )
+    win = sim["metrics_window"]
+    if win:
+        if len(win) != 2 or not win[0] < win[1]:
+            raise ParameterError(
+                f"simulation.metrics_window must be [t0, t1] with t0 < t1 [s], got {win!r}"
+            )
+        if win[1] > sim["duration"] + 1e-9:
+            raise ParameterError(
+                f"simulation.metrics_window {win!r} s ends after the run "
+                f"(simulation.duration = {sim['duration']} s)"
+            )
+    sim["initial"] = {
+        k: _INITIAL.check(f"simulation.initial.{k}", v) for k, v in sim["initial"].items()
+    }
+    track = src.get("track", {})
+    if not isinstance(track, Mapping):
+        raise ConfigError("track must be a table with a 'kind' (e.g. kind = \"random\")")
+    track = {"kind": "random", **track}
+    output = validate(src.get("output", {}), OUTPUT_SCHEMA, "output.")
+    return RunConfig(params, dict(track), sim, output, src)

@@ -1,0 +1,578 @@
+"""The vehicle interface: what a run, the linear analysis, the frequency method, the
+recording and the optimiser know about a vehicle, whichever vehicle it is.
+
+A vehicle is a compiled MuJoCo model plus named parts:
+
+* **bodies** (:class:`Body`) with their stations along the vehicle, masses, inertias
+  and the joints of their track-following coordinates (``y``, ``z``, ``phi``,
+  ``theta``, ``psi``: lateral, vertical, roll, pitch, yaw; see ``docs/conventions.md``);
+* **wheelsets** (:class:`Wheelset`), each on a body, with its contact model, its wheel
+  names and the suspension ends that follow its prescribed vertical motion;
+* **suspension sites** (:class:`SiteSpec`): named places where a network of springs,
+  dampers and inerters sits, one copy per location, settable by name;
+* **measurement points** (:class:`Point`) on bodies;
+* the parameter table it was built from.
+
+A concrete vehicle (:mod:`railmj.vehicles.two_axle`, :mod:`railmj.vehicles.four_axle`)
+declares its sites and parameter schema and builds its bodies and suspension; the
+rest (binding networks, changing values in place, sensors, time step, static loads)
+is here.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, ClassVar
+
+import mujoco
+import numpy as np
+
+from railmj.contact.linear_wheelset import LinearWheelset
+from railmj.core.constants import GRAVITY
+from railmj.core.errors import ModelError, NetworkError, check_positive
+from railmj.core.paths import mjcf_path
+from railmj.networks.layouts import layout
+from railmj.networks.network import Network
+from railmj.networks.realise import (
+    BoundNetwork,
+    InerterCoupling,
+    NetworkHandle,
+    add_network,
+    integrator_enum,
+)
+
+__all__ = ["DOF_KINDS", "Body", "Point", "PrescribedEnd", "SiteSpec", "Vehicle", "Wheelset"]
+
+#: Track-following coordinates a body may have, in this order.
+DOF_KINDS = ("y", "z", "phi", "theta", "psi")
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body of the vehicle.
+
+    ``station`` is the longitudinal position of its centre of mass from the carbody
+    centre [m] (forward positive), ``height`` its height above the rail top [m],
+    ``inertia`` ``(Ixx, Iyy, Izz)`` [kg m²], ``joints`` maps each coordinate it has
+    (:data:`DOF_KINDS`) to its MuJoCo joint name; ``size`` [m] is the length that turns
+    its angles into displacements when modes are labelled (a wheelset's half gauge, a
+    carbody's bogie semi-spacing).
+    """
+
+    name: str
+    station: float
+    height: float
+    mass: float
+    inertia: tuple[float, float, float]
+    joints: Mapping[str, str]
+    size: float = 1.0
+
+    @property
+    def label(self) -> str:
+        """``"wheelset 1"`` for ``wheelset1``, ``"carbody"`` for ``carbody``."""
+        stem = self.name.rstrip("0123456789")
+        num = self.name[len(stem) :]
+        return f"{stem} {num}" if num else stem
+
+
+@dataclass(frozen=True)
+class Point:
+    """A measurement point on a body: station [m] from the carbody centre, lateral
+    offset [m] (left positive) and height above the rail top [m]."""
+
+    name: str
+    body: str
+    station: float
+    lateral: float
+    height: float
+
+    def coefficients(self, body: Body, direction: str) -> dict[str, float]:
+        """Joint coefficients of the point's displacement (small angles).
+
+        ``direction`` ``"y"``: ``y + dx psi - dh phi``; ``"z"``: ``z - dx theta + yp phi``
+        (``dx``, ``dh`` the point's offset from the body's centre of mass).
+        """
+        dx = self.station - body.station
+        dh = self.height - body.height
+        j = body.joints
+        if direction == "y":
+            terms = (("y", 1.0), ("psi", dx), ("phi", -dh))
+        elif direction == "z":
+            terms = (("z", 1.0), ("theta", -dx), ("phi", self.lateral))
+        else:  # pragma: no cover - internal use only
+            raise ValueError(direction)
+        return {j[k]: c for k, c in terms if k in j and c != 0.0}
+
+
+@dataclass
+class PrescribedEnd:
+    """A suspension location whose second end moves with a wheelset's prescribed
+    vertical displacement and roll: ``w = zw + side arm phiw`` [m].
+
+    railmj applies the force of that end's motion, ``k w + c w'``, to the first end
+    through the network's own extension (springs and dampers only)."""
+
+    site: str
+    handle: NetworkHandle
+    wheelset: int
+    side: float
+    arm: float
+    terminal: dict[str, float]
+    bound: BoundNetwork | None = None
+
+    @property
+    def stiffness(self) -> float:
+        """Sum of the network's springs [N/m] (all act on the full extension)."""
+        return float(
+            sum(e.value(self.bound.values) for t in self.handle.tendons for e in t.springs)
+        )
+
+    @property
+    def damping(self) -> float:
+        """Sum of the network's dampers [N s/m]."""
+        return float(
+            sum(e.value(self.bound.values) for t in self.handle.tendons for e in t.dampers)
+        )
+
+
+@dataclass
+class Wheelset:
+    """A wheelset: its body, its wheel names ``(left, right)``, its contact model and
+    the suspension ends that follow its prescribed vertical motion."""
+
+    index: int
+    name: str
+    body: Body
+    wheels: tuple[str, str]
+    contact: Any  # LinearWheelset or ProfileWheelset
+    boxes: list[PrescribedEnd] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class SiteSpec:
+    """A named suspension site: a network repeated at each of its locations.
+
+    ``unit`` is the unit of the extension the network acts on (``"m"``, or ``"rad"``
+    for a rotational site such as an anti-roll bar, whose element units are then
+    N m/rad, N m s/rad and kg m²)."""
+
+    name: str
+    description: str
+    unit: str = "m"
+
+
+def profile_contact_schema() -> dict:
+    """``vehicle.contact.profiles``: the real-profile contact of every vehicle
+    (used when ``vehicle.contact.kind = "profiles"``)."""
+    from railmj.contact.profile_wheelset import LAWS
+    from railmj.core.schema import Choice, Num, Text
+
+    return {
+        "wheel": Text(default="S1002"),
+        "rail": Text(default="UIC60"),
+        "law": Choice(LAWS, default="polach"),
+        "gauge": Num("m", lo=1.0, hi=1.8, default=1.435),
+        "flange_back": Num("m", lo=0.9, hi=1.75, default=1.360),
+        "rail_inclination": Num("-", lo=-0.2, hi=0.2, default=1.0 / 40.0),
+        "gauge_depth": Num("m", lo=0.0, hi=0.03, default=0.014),
+        "y_max": Num("m", lo=1e-3, hi=0.03, default=0.015),
+        "rail_lateral_stiffness": Num("N/m", lo=1e5, hi=1e12, default=40e6),
+        "k_A": Num("-", lo=0.0, hi=1.0, lo_open=True, default=1.0),
+        "k_S": Num("-", lo=0.0, hi=1.0, lo_open=True, default=1.0),
+    }
+
+
+def element_unit(kind: str, site_unit: str) -> str:
+    """Unit of a network element of ``kind`` at a site whose extension is in
+    ``site_unit`` (``"m"`` or ``"rad"``)."""
+    if site_unit == "rad":
+        return {"spring": "N m/rad", "damper": "N m s/rad", "inerter": "kg m^2"}[kind]
+    return {"spring": "N/m", "damper": "N s/m", "inerter": "kg"}[kind]
+
+
+def site_network(site: str, table: Mapping[str, Any]) -> Network:
+    """The network of a site from its table ``{layout = ..., <element> = value}``."""
+    vals = {k: v for k, v in table.items() if k != "layout"}
+    try:
+        return layout(str(table["layout"]), **{k: float(v) for k, v in vals.items()})
+    except NetworkError as exc:
+        raise NetworkError(f"vehicle.suspension.{site}: {exc}") from None
+
+
+class Vehicle:
+    """Base class of railmj's vehicles (see the module docstring).
+
+    Parameters
+    ----------
+    params : dict
+        The vehicle's resolved parameter table (:func:`railmj.vehicles.load_vehicle_params`).
+    speed : float
+        Forward speed V [m/s].
+    timestep : float
+        Integrator time step [s].
+    integrator : str
+        ``"rk4"`` (default), ``"implicitfast"``, ...
+    """
+
+    #: vehicle name (``vehicle.name`` in a run config)
+    kind: ClassVar[str] = ""
+    #: folder of the shipped model under ``mjcf/``
+    folder: ClassVar[str] = ""
+    #: the suspension sites, in build order
+    SITES: ClassVar[tuple[SiteSpec, ...]] = ()
+    #: points whose lateral acceleration makes the ride measure (averaged)
+    RIDE_POINTS: ClassVar[tuple[str, ...]] = ("cog",)
+
+    def __init__(self, params: Mapping, speed: float, timestep: float, integrator: str = "rk4"):
+        self.params = copy.deepcopy(dict(params))
+        self.speed = check_positive("speed", speed, "m/s")
+        self.site_specs = {s.name: s for s in self.SITES}
+        self.networks: dict[str, Network] = {
+            s.name: site_network(s.name, self.params["suspension"][s.name]) for s in self.SITES
+        }
+        inert = self.params.get("inerter", {})
+        self.coupling = InerterCoupling(
+            end_stiffness=inert.get("end_stiffness"),
+            end_damping=float(inert.get("end_damping", 0.0)),
+            end_inertance=inert.get("end_inertance"),
+            radius=float(inert["radius"]),
+        )
+        try:
+            spec = mujoco.MjSpec.from_file(str(self.model_file()))
+        except ValueError as exc:
+            raise ModelError(
+                f"vehicle.model {str(self.model_file())!r} is not a valid MJCF model: "
+                + " ".join(str(exc).split())
+            ) from None
+        spec.option.timestep = check_positive("timestep", timestep, "s")
+        spec.option.integrator = integrator_enum(integrator)
+        spec.option.gravity = [0.0, 0.0, 0.0]  # gravity acts through contact and statics
+        # wheel-rail contact is railmj's own (callbacks): MuJoCo's collision detection
+        # would only find nothing, at about a tenth of every step's cost
+        spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        self._handles: list[tuple[str, NetworkHandle]] = []
+        self._prescribed: list[PrescribedEnd] = []
+        self.bodies: dict[str, Body] = {b.name: b for b in self._build_bodies(spec)}
+        for b in self.bodies.values():
+            sb = spec.body(b.name)
+            if sb is None:
+                raise ModelError(
+                    f"vehicle.model {str(self.model_file())!r} has no body {b.name!r}, which "
+                    f"the {self.kind} vehicle needs"
+                )
+            sb.mass = b.mass
+            sb.inertia = list(b.inertia)
+        self._build_suspension(spec)
+        self.points: dict[str, Point] = self._build_points()
+        self._add_sensors(spec)
+        self.spec = spec
+        try:
+            self.model = spec.compile()
+        except ValueError as exc:
+            raise ModelError(f"{self.kind} model does not compile: {exc}") from None
+        m = self.model
+        self.bound: list[BoundNetwork] = []
+        self.site_bound: dict[str, list[BoundNetwork]] = {s.name: [] for s in self.SITES}
+        for site, h in self._handles:
+            bn = h.bind(m)
+            self.bound.append(bn)
+            self.site_bound[site].append(bn)
+        for pe in self._prescribed:
+            pe.bound = next(b for b in self.bound if b.handle is pe.handle)
+        self.wheelsets: list[Wheelset] = self._build_wheelsets()
+        for pe in self._prescribed:
+            self.wheelsets[pe.wheelset].boxes.append(pe)
+        self._joint_ids = {m.joint(i).name: i for i in range(m.njnt)}
+        self._attach_static_loads()
+
+    # -- what a concrete vehicle provides ---------------------------------------------
+
+    def _build_bodies(self, spec: mujoco.MjSpec) -> list[Body]:  # pragma: no cover
+        raise NotImplementedError
+
+    def _build_suspension(self, spec: mujoco.MjSpec) -> None:  # pragma: no cover
+        raise NotImplementedError
+
+    def _build_wheelsets(self) -> list[Wheelset]:  # pragma: no cover
+        raise NotImplementedError
+
+    def linear_contact(self) -> LinearWheelset:  # pragma: no cover
+        """The linear contact of one wheelset at the current speed."""
+        raise NotImplementedError
+
+    @property
+    def contact_kind(self) -> str:
+        """``"linear"`` or ``"profiles"`` (``vehicle.contact.kind``)."""
+        return self.params["contact"].get("kind", "linear")
+
+    def contact_model(self):
+        """The contact model of one wheelset at the current speed: linear conicity
+        (:meth:`linear_contact`) or real profiles (:meth:`profile_contact`)."""
+        if self.contact_kind == "profiles":
+            return self.profile_contact()
+        return self.linear_contact()
+
+    def profile_contact(self):
+        """The real-profile contact (``vehicle.contact.profiles``) of one wheelset, at
+        the mean static wheel load (the vehicle sets each wheelset's own static loads
+        once its suspension is built: :meth:`_attach_static_loads`)."""
+        from railmj.contact.geometry import GeometryParameters, contact_table
+        from railmj.contact.profile_wheelset import ProfileWheelset
+        from railmj.contact.profiles import load_profile
+
+        c = self.params["contact"]
+        pc = c["profiles"]
+        base = self.params.get("_dir")
+        wheel = load_profile(pc["wheel"], "wheel", base, "vehicle.contact.profiles.wheel")
+        rail = load_profile(pc["rail"], "rail", base, "vehicle.contact.profiles.rail")
+        geo = GeometryParameters(
+            gauge=float(pc["gauge"]),
+            flange_back=float(pc["flange_back"]),
+            r0=float(self.nominal_radius),
+            rail_inclination=float(pc["rail_inclination"]),
+            gauge_depth=float(pc["gauge_depth"]),
+            y_max=float(pc["y_max"]),
+            gauge_offsets=(0.0,),  # the running vehicle uses the nominal gauge
+        )
+        table = contact_table(wheel, rail, geo)
+        N = float(c["normal_load"])
+        return ProfileWheelset(
+            speed=self.speed,
+            table=table,
+            law=pc["law"],
+            mu=float(c["mu"]),
+            static_loads=(N, N),
+            creep_scale=0.5 if c.get("creep") == "half" else 1.0,
+            k_A=float(pc["k_A"]),
+            k_S=float(pc["k_S"]),
+            rail_lateral_stiffness=float(pc["rail_lateral_stiffness"]),
+        )
+
+    @property
+    def nominal_radius(self) -> float:  # pragma: no cover
+        """The wheels' rolling radius at the tape circle [m]."""
+        raise NotImplementedError
+
+    def _attach_static_loads(self) -> None:
+        """Give each profile-contact wheelset its own static wheel loads."""
+        if self.contact_kind != "profiles":
+            return
+        Q = self.static_wheel_loads()
+        for i, ws in enumerate(self.wheelsets):
+            ws.contact = ws.contact.with_static_loads(*Q[i])
+
+    # -- building helpers --------------------------------------------------------------
+
+    def model_file(self) -> Path:
+        """The MJCF bodies file named by the parameter table (relative to its file)."""
+        base = Path(self.params.get("_dir") or mjcf_path(self.folder))
+        return base / self.params["model"]
+
+    def _add(
+        self,
+        spec: mujoco.MjSpec,
+        site: str,
+        name: str,
+        terminals,
+        *,
+        pos: Sequence[float] = (0.0, 0.0, -1.0),
+        prescribed: tuple[int, float, float] | None = None,
+    ) -> NetworkHandle:
+        """Add the network of ``site`` at one location; ``prescribed`` =
+        ``(wheelset index, side, arm)`` when its second end follows a wheelset."""
+        net = self.networks[site]
+        h = add_network(spec, net, terminals, name, coupling=self.coupling, flywheel_pos=pos)
+        if prescribed is not None:
+            port = h.port
+            if port.nnode or h.flywheels or h.maxwells:
+                raise NetworkError(
+                    f"vehicle.suspension.{site}: its second end follows the wheelset's "
+                    f"prescribed vertical motion, which railmj supports for springs and "
+                    f"dampers in parallel only; layout {net.name} is {net.describe()}"
+                )
+            ws, side, arm = prescribed
+            a = terminals[0] if isinstance(terminals, tuple) else terminals
+            self._prescribed.append(PrescribedEnd(site, h, ws, side, arm, dict(a)))
+        self._handles.append((site, h))
+        return h
+
+    def _build_points(self) -> dict[str, Point]:
+        out = {}
+        for name, p in self.params.get("points", {}).items():
+            if p["body"] not in self.bodies:
+                raise ModelError(
+                    f"vehicle.points.{name}.body must be one of {sorted(self.bodies)}, "
+                    f"got {p['body']!r}"
+                )
+            out[name] = Point(name, p["body"], p["x"], p["y"], p["z"])
+        return out
+
+    def _add_sensors(self, spec: mujoco.MjSpec) -> None:
+        """Linear and angular acceleration of every body that carries a point (read at
+        the first stage of each step, i.e. at the state the step starts from)."""
+        for bname in sorted({p.body for p in self.points.values()}):
+            b = spec.body(bname)
+            b.add_site(name=f"{bname}/com", pos=[0.0, 0.0, 0.0], size=[0.02, 0, 0], group=4)
+            for kind, typ in (
+                ("linacc", mujoco.mjtSensor.mjSENS_FRAMELINACC),
+                ("angacc", mujoco.mjtSensor.mjSENS_FRAMEANGACC),
+            ):
+                spec.add_sensor(
+                    name=f"{bname}/{kind}",
+                    type=typ,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname=f"{bname}/com",
+                )
+
+    # -- addresses ---------------------------------------------------------------------
+
+    def qadr(self, joint: str) -> int:
+        """qpos address of a joint."""
+        return int(self.model.jnt_qposadr[self._joint_ids[joint]])
+
+    def dof(self, joint: str) -> int:
+        """qvel (dof) address of a joint."""
+        return int(self.model.jnt_dofadr[self._joint_ids[joint]])
+
+    @property
+    def vehicle_joints(self) -> list[str]:
+        """The bodies' coordinates, body by body in :data:`DOF_KINDS` order."""
+        return [b.joints[k] for b in self.bodies.values() for k in DOF_KINDS if k in b.joints]
+
+    @property
+    def wheel_names(self) -> list[str]:
+        return [w for ws in self.wheelsets for w in ws.wheels]
+
+    @property
+    def ride_points(self) -> tuple[str, ...]:
+        return tuple(self.params.get("ride_points", self.RIDE_POINTS))
+
+    def sensor_slices(self) -> dict[str, tuple[int, int]]:
+        """``{body: (linacc address, angacc address)}`` in ``sensordata``."""
+        m = self.model
+        out = {}
+        for bname in sorted({p.body for p in self.points.values()}):
+            out[bname] = (
+                int(m.sensor_adr[m.sensor(f"{bname}/linacc").id]),
+                int(m.sensor_adr[m.sensor(f"{bname}/angacc").id]),
+            )
+        return out
+
+    # -- changing values in place ------------------------------------------------------
+
+    def set_speed(self, speed: float) -> None:
+        """Change the forward speed [m/s]: only the contact models depend on it."""
+        self.speed = check_positive("speed", speed, "m/s")
+        for ws in self.wheelsets:
+            ws.contact = replace(ws.contact, speed=self.speed)
+
+    def set_site(self, site: str, **values: float) -> None:
+        """Change the element values of a site's network in the compiled model (no
+        rebuild; :class:`~railmj.core.errors.NetworkError` if the topology would change)."""
+        if site not in self.site_bound:
+            raise NetworkError(
+                f"{self.kind} has no suspension site {site!r}; its sites: {list(self.site_bound)}"
+            )
+        bound = self.site_bound[site]
+        for bn in bound:
+            bn.set_values(refresh=False, **values)
+        # the model's constants depend on all inertias: recompute them once, then let
+        # every flywheel coupling follow them
+        inertial = [bn for bn in bound if bn.handle.flywheels or bn.handle.node_bodies]
+        if inertial:
+            inertial[0].refresh()
+            for bn in inertial[1:]:
+                bn.apply_coupling()
+        self.networks[site] = self.networks[site].with_values(**values)
+        self.params["suspension"][site].update(values)
+
+    def refresh_contact(self) -> None:
+        """Rebuild the wheelsets' contact models from ``params`` (after a change of a
+        contact value such as the conicity)."""
+        for ws in self.wheelsets:
+            ws.contact = self.contact_model()
+        self._attach_static_loads()
+
+    # -- time step ---------------------------------------------------------------------
+
+    def fastest_rate(self) -> float:
+        """Fastest first-order rate [1/s]: creep damping of every wheelset and the
+        spring–damper pairs (``k/c``) of every network."""
+        rates = [ws.contact.decay_rate(ws.body.mass, ws.body.inertia[2]) for ws in self.wheelsets]
+        for n in self.bound:
+            for rec in n.handle.maxwells:
+                k, c = rec.element.value(n.values), rec.element.damper_value(n.values)
+                rates.append(k / c)
+        return max(rates)
+
+    def has_light_nodes(self) -> bool:
+        return any(n.handle.node_bodies for n in self.bound)
+
+    # -- statics -----------------------------------------------------------------------
+
+    def static_box_forces(self) -> np.ndarray:
+        """Downward force of each prescribed-end suspension location on its wheelset at
+        rest under gravity [N], in ``self._prescribed`` order.
+
+        The weights of the bodies (``m g`` on every vertical coordinate) are balanced
+        by the model's own static stiffness ``K = -d qfrc_passive / dq`` (parallel
+        springs: a spring in series with a damper or an inerter carries no static
+        force), solved in the least-squares sense (coordinates without static
+        stiffness carry no weight).
+        """
+        key = repr(sorted((s, sorted(v.items())) for s, v in self.params["suspension"].items()))
+        cached = getattr(self, "_static_forces", None)
+        if cached is not None and cached[0] == key:
+            return cached[1].copy()
+        m = self.model
+        d = mujoco.MjData(m)
+        nq = m.nq
+        K = np.empty((m.nv, nq))
+        h = 1e-6
+        for i in range(nq):
+            for sign, col in ((1.0, "p"), (-1.0, "m")):
+                d.qpos[:] = 0.0
+                d.qvel[:] = 0.0
+                d.qpos[i] = sign * h
+                mujoco.mj_fwdPosition(m, d)
+                mujoco.mj_fwdVelocity(m, d)
+                if col == "p":
+                    fp = d.qfrc_passive.copy()
+                else:
+                    fm = d.qfrc_passive.copy()
+            K[:, i] = -(fp - fm) / (2 * h)
+        G = np.zeros(m.nv)
+        for b in self.bodies.values():
+            if "z" in b.joints:
+                G[self.dof(b.joints["z"])] -= b.mass * GRAVITY
+        qs = np.linalg.lstsq(K, G, rcond=None)[0]
+        out = []
+        for pe in self._prescribed:
+            u = sum(c * qs[self.qadr(j)] for j, c in pe.terminal.items())
+            out.append(-pe.stiffness * u)
+        self._static_forces = (key, np.array(out))
+        return np.array(out)
+
+    def static_wheel_loads(self) -> np.ndarray:
+        """Vertical load of each wheel at rest [N], shape (nwheelset, 2) [left, right]:
+        half the wheelset weight plus its suspension's static forces, split by their
+        moments about the wheelset centre (``Q_L - Q_R = sum(side arm F) / e``).
+
+        A wheelset without prescribed-end suspension (a vehicle without vertical
+        dynamics) carries its contact model's normal load on each wheel.
+        """
+        F = self.static_box_forces() if self._prescribed else np.zeros(0)
+        out = np.empty((len(self.wheelsets), 2))
+        for i, ws in enumerate(self.wheelsets):
+            if not ws.boxes:
+                out[i] = ws.contact.normal_load
+                continue
+            idx = [self._prescribed.index(pe) for pe in ws.boxes]
+            total = ws.body.mass * GRAVITY + F[idx].sum()
+            moment = sum(pe.side * pe.arm * F[k] for pe, k in zip(ws.boxes, idx, strict=True))
+            diff = moment / ws.contact.half_gauge
+            out[i] = [0.5 * (total + diff), 0.5 * (total - diff)]
+        return out
