@@ -14,6 +14,7 @@ __all__ = [
     "GRAVITY",
     "G_STEEL",
     "MU",
+    "MU_ASSESSMENT",
     "MU_MAX",
     "NU_STEEL",
 ]
@@ -34,6 +35,12 @@ value is used for every creep law so that their linear ranges agree.)"""
 MU = 0.6
 """Default wheel–rail friction coefficient [-] (clean, dry rail) for saturating creep
 laws when a vehicle file gives none."""
+
+MU_ASSESSMENT = 0.32
+"""Wheel–rail friction coefficient [-] of an assessment (``railmj assess`` sets it
+unless the config gives one), of a profile contact (:class:`ProfileWheelset`) and of
+the four-axle vehicle's contact when its file gives none: a rail in service (moist,
+contaminated), lower than the clean dry rail of :data:`MU`."""
 
 MU_MAX = 1.5
 """Largest friction coefficient accepted [-]; dry steel on steel is 0.3–0.6."""

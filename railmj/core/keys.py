@@ -1,0 +1,99 @@
+"""String keys shared by writers and readers, each defined once.
+
+The run summary's key names (``summary.json`` of ``railmj run``, the dict returned by
+:func:`railmj.sim.metrics.summarise` and by the frequency-domain run) and their units,
+and the names of the files railmj writes into an output folder. The module that writes
+a key and every module that reads it import the name from here.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "BEST_GLOB",
+    "CHECKPOINT",
+    "CONFIG",
+    "HISTORY",
+    "JOB",
+    "MANIFEST",
+    "OPTIMISE_FILES",
+    "PEAK_LATERAL_ACCEL",
+    "RCF_DAMAGE_PER_WHEEL",
+    "RECORDING",
+    "RMS_LATERAL_ACCEL",
+    "RMS_LATERAL_ACCEL_WD",
+    "RMS_VERTICAL_ACCEL",
+    "RMS_VERTICAL_ACCEL_WB",
+    "RUN_FILES",
+    "SEARCHES",
+    "SUMMARY",
+    "SUMMARY_UNITS",
+    "TGAMMA_MEAN",
+    "TGAMMA_PER_WHEEL",
+    "TIMESERIES",
+    "TRACK_SHIFT_FORCE_MAX",
+]
+
+# -- run-summary keys
+RMS_LATERAL_ACCEL = "rms_lateral_accel"
+"""Lateral acceleration r.m.s. [m/s²], body-fixed accelerometer, mean over the ride
+points."""
+RMS_LATERAL_ACCEL_WD = "rms_lateral_accel_wd"
+"""The same, EN 12299 Wd-weighted [m/s²]."""
+RMS_VERTICAL_ACCEL = "rms_vertical_accel"
+"""Vertical acceleration r.m.s. [m/s²], mean over the ride points."""
+RMS_VERTICAL_ACCEL_WB = "rms_vertical_accel_wb"
+"""The same, EN 12299 Wb-weighted [m/s²]."""
+PEAK_LATERAL_ACCEL = "peak_lateral_accel"
+"""Largest lateral acceleration over the ride points [m/s²]."""
+TGAMMA_MEAN = "tgamma_mean"
+"""Mean wear number Tγ over the wheels [N]."""
+TGAMMA_PER_WHEEL = "tgamma_per_wheel"
+RCF_DAMAGE_PER_WHEEL = "rcf_damage_per_wheel"
+TRACK_SHIFT_FORCE_MAX = "track_shift_force_max"
+
+#: units of the run summary's keys (time- and frequency-domain runs alike)
+SUMMARY_UNITS = {
+    RMS_LATERAL_ACCEL: "m/s^2 (body-fixed accelerometer, mean over the ride points)",
+    RMS_LATERAL_ACCEL_WD: "m/s^2 (EN 12299 Wd-weighted)",
+    RMS_VERTICAL_ACCEL: "m/s^2",
+    RMS_VERTICAL_ACCEL_WB: "m/s^2 (EN 12299 Wb-weighted)",
+    PEAK_LATERAL_ACCEL: "m/s^2",
+    "points": "m/s^2",
+    "tgamma": "N",
+    "rcf_damage": "- (per axle passage)",
+    "Y": "N (wheel on rail, positive left)",
+    "Q": "N",
+    "Y/Q": "- (towards the flange)",
+    "sumY": "N (track-shift force per wheelset)",
+    "speed": "m/s",
+    "duration": "s",
+    "wall_time": "s",
+    "timestep": "s",
+}
+
+# -- output file names
+SUMMARY = "summary.json"
+"""A run's or a job's summary; written last, its presence marks a complete folder."""
+TIMESERIES = "timeseries.npz"
+"""A time-domain run's signals."""
+CONFIG = "config.toml"
+"""A run's resolved config."""
+JOB = "job.toml"
+"""An optimisation job's resolved config."""
+HISTORY = "history.csv"
+"""An optimisation job's evaluations, one row each."""
+SEARCHES = "searches.csv"
+"""An optimisation job's searches, one row each."""
+CHECKPOINT = "checkpoint.jsonl"
+"""An optimisation job's journal of generations (``--resume`` reads it)."""
+RECORDING = "optimise.rrd"
+"""An optimisation job's rerun recording."""
+BEST_GLOB = "best_*.toml"
+"""The tuned run configs an optimisation job writes."""
+MANIFEST = ".railmj-outputs.json"
+"""The list of the files a job wrote into its folder (railmj's too, whatever their name)."""
+
+#: the files of a run's output folder (``railmj run --out``), time or frequency domain
+RUN_FILES = (SUMMARY, TIMESERIES, CONFIG)
+#: the files of an optimisation job's output folder (``railmj optimise --out``)
+OPTIMISE_FILES = (SUMMARY, HISTORY, SEARCHES, JOB, CHECKPOINT, RECORDING, BEST_GLOB)
