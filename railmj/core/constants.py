@@ -10,12 +10,15 @@ __all__ = [
     "BLAS_THREAD_VARS",
     "DT_MAX",
     "E_STEEL",
+    "FLANGE_CLEARANCE",
+    "FLANGE_STIFFNESS",
     "FLYWHEEL_RADIUS",
     "GRAVITY",
     "G_STEEL",
     "MU",
     "MU_ASSESSMENT",
     "MU_MAX",
+    "NEUTRAL_RATE",
     "NU_STEEL",
 ]
 
@@ -44,6 +47,19 @@ contaminated), lower than the clean dry rail of :data:`MU`."""
 
 MU_MAX = 1.5
 """Largest friction coefficient accepted [-]; dry steel on steel is 0.3–0.6."""
+
+FLANGE_CLEARANCE = 9.1e-3
+"""Lateral play of a wheelset before its flange touches the rail [m] (the dead band of
+the flange spring of a linear contact) when a vehicle file gives none."""
+
+FLANGE_STIFFNESS = 14.6e6
+"""Stiffness of the dead-band flange spring of :func:`railmj.contact.flange_force`
+[N/m] (a representative value from the hunting literature)."""
+
+NEUTRAL_RATE = 1e-6
+"""Eigenvalue magnitude [1/s] at or below which a mode of a linearised vehicle is a
+neutral drift mode (free lateral position, yaw of a track-free body): left out when the
+least damping ratio (stability, critical speed) is found and when modes are listed."""
 
 FLYWHEEL_RADIUS = 0.1
 """Effective radius of a realised flywheel inerter [m] (``J = b r²``); it changes how
