@@ -3,7 +3,7 @@
 import re
 from pathlib import Path
 
-from clihelp import railmj as _railmj
+from tests.clihelp import railmj as _railmj
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -17,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_hostile_common import BASE_TOML, Sandbox, cli, refused
 
 from railmj.core.errors import OutputError
 from railmj.core.files import RUN_FILES, OutputFolder
 from railmj.core.tables import to_toml, tomllib
+from tests.hostile import BASE_TOML, Sandbox, cli, refused
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture

@@ -28,8 +28,7 @@ from railmj.contact.geometry import (
 from railmj.contact.profiles import Profile, shipped_profile
 from railmj.core.errors import DataFileNotFoundError, ParameterError, RailmjError
 from railmj.io.contact_geometry import contact_geometry_report, plot_contact_geometry, register
-
-R0 = 0.46  # nominal rolling radius of the test wheelsets [m]
+from tests.contact.arcs import G0, R0, RR, RW, arc_profiles, with_flange
 
 
 @pytest.fixture(scope="module")
@@ -49,16 +48,6 @@ def table(s1002, uic60) -> ContactTable:
     return contact_table(s1002, uic60)
 
 
-def _with_flange(u_tread, z_tread):
-    """Append a 30 mm flange (45°+ faces) on the track-centre side of a tread."""
-    u0, z0 = u_tread[0], z_tread[0]
-    uf = np.linspace(u0 - 0.020, u0, 41)[:-1]
-    zf = z0 - 1.5 * (u0 - uf)
-    ub = np.linspace(u0 - 0.038, u0 - 0.020, 37)[:-1]
-    zb = zf[0] + 0.75 * (u0 - 0.020 - ub)
-    return np.concatenate([ub, uf, u_tread]), np.concatenate([zb, zf, z_tread])
-
-
 # ---------------------------------------------------------------------------------------
 # Cone on a knife edge
 # ---------------------------------------------------------------------------------------
@@ -69,7 +58,7 @@ RHO = 0.002  # radius of the knife edge's rounded tip [m]
 
 def _cone_and_knife():
     u = np.linspace(-0.025, 0.060, 171)
-    wheel = Profile(*_with_flange(u, LAM * u), "wheel", name="cone")
+    wheel = Profile(*with_flange(u, LAM * u), "wheel", name="cone")
     k = 1.5  # flank slope of the knife edge
     yt = RHO * np.sin(np.arctan(k))
     yc = np.linspace(-yt, yt, 81)
@@ -139,20 +128,6 @@ def test_cone_on_knife_edge():
 # Circular arcs
 # ---------------------------------------------------------------------------------------
 
-RW, RR, G0, DEPTH = 0.40, 0.30, 0.05, 0.002
-
-
-def _arcs():
-    uc, zc = RW * np.sin(G0), -RW * np.cos(G0)
-    u = np.linspace(-0.030, 0.060, 361)
-    wheel = Profile(*_with_flange(u, zc + np.sqrt(RW**2 - (u - uc) ** 2)), "wheel", name="arc")
-    yr = np.linspace(-0.040, 0.040, 321)
-    rail = Profile(yr, np.sqrt(RR**2 - yr**2) - RR, "rail", name="arc")
-    yg = -np.sqrt(RR**2 - (RR - DEPTH) ** 2)  # gauge point DEPTH below the crown
-    a = 0.75 + RR * np.sin(G0)  # rail arc centres at +-a: contact angle G0 at y = 0
-    kw = dict(gauge=2 * (a + yg), flange_back=1.36, r0=R0, rail_inclination=0.0)
-    return wheel, rail, a, {**kw, "gauge_depth": DEPTH}
-
 
 def _arcs_exact(y, a):
     """Exact contact of the two arc pairs (see test_circular_arcs)."""
@@ -193,7 +168,7 @@ def test_circular_arcs():
     smooth, so the only error is the gap bound h²/(8 Rr) ~ 1.3e-10 m (radius, Δr) and
     the resulting angle error ~ 1e-8 rad (refinement on the 0.02 mm grid).
     """
-    wheel, rail, a, kw = _arcs()
+    wheel, rail, a, kw = arc_profiles()
     geom = ContactGeometry(wheel, rail, gauge_offsets=(0.0,), **kw)
     assert geom.rail_offset() == pytest.approx(a, abs=1e-9)
     ys = np.array([0.0, 0.5, 1.0, 2.0, 3.0, 4.0]) * 1e-3
@@ -220,7 +195,7 @@ def test_circular_arcs_linearised():
     small-y limit). The table's least-squares slopes over |y| <= 1 mm carry the next,
     O((d)²) ~ 1e-4, terms: tolerance 2e-4 relative.
     """
-    wheel, rail, a, kw = _arcs()
+    wheel, rail, a, kw = arc_profiles()
     t = contact_table(wheel, rail, y_max=2e-3, gauge_offsets=(0.0,), **kw)
     D = RW - RR
     eta = a + D * np.sin(G0)

@@ -1,14 +1,13 @@
 """Tier C: the realised networks against the ideal equations (vehicles.md §A, §B).
 
 Two references: the package's own (railmj.networks.analytic, which `railmj validate` uses) and
-the independent one in tests/analytic, written from shared/reference without the
+the independent one in tests/reference, written from shared/reference without the
 simulator's code. Tolerances are justified in railmj/networks/checks.py's docstring and next
 to each assertion.
 """
 
 import numpy as np
 import pytest
-from analytic import two_mass as indep
 
 from railmj.networks.analytic import Harmonic, Step
 from railmj.networks.checks import (
@@ -26,6 +25,7 @@ from railmj.vehicles.two_mass import (
     peak_error,
     simulate_two_mass,
 )
+from tests.reference import two_mass as indep
 
 LAYOUTS = ["L1", "L2", "L3", "L4", "L5", "L6"]
 

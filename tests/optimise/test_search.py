@@ -10,39 +10,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from clihelp import railmj
 
 from railmj.analysis.frequency import frequency_run
 from railmj.core.errors import ConfigError, RailmjError
 from railmj.core.tables import to_toml
 from railmj.optimise import candidate_config, load_job, run_job
+from tests.clihelp import railmj
+from tests.optimise.jobs import BASE, LY2, quiet, ride_job
 
-ROOT = Path(__file__).resolve().parents[1]
-
-BASE = {
-    "track": {"kind": "random", "seed": 1, "length": 1500.0},
-    "simulation": {"speed": 31.0, "duration": 40.0, "settle": 5.0},
-}
-LY2 = {
-    "layout": "Ly2",
-    "parameters": {
-        "lateral.c": {"min": 1.0e3, "max": 1.0e5, "unit": "N s/m"},
-        "lateral.bp": {"min": 1.0, "max": 2.0e4, "unit": "kg"},
-    },
-}
-
-
-def ride_job(max_evals=60, searches=None, **cma):
-    return {
-        "job": {"name": "test ride", "method": "frequency", "objective": "rms"},
-        "base": BASE,
-        "cma": {"popsize": 6, "sigma0": 0.25, "seed": 3, "max_evals": max_evals, **cma},
-        "search": searches or [LY2],
-    }
-
-
-def quiet(msg):
-    pass
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_recovers_a_known_optimum_within_budget(tmp_path):
@@ -359,7 +335,7 @@ def test_two_track_objective_is_one_for_the_reference_vehicle():
     spec = {**ride_job(), "objective": {"kind": "P", "tracks": tracks}}
     spec["job"] = {"name": "P", "method": "frequency"}
     job = load_job(spec)
-    from railmj.optimise import _reference
+    from railmj.optimise.search import _reference
 
     ref = _reference(job, None)
     task = {
@@ -421,13 +397,10 @@ def test_time_domain_method_agrees_with_frequency_domain():
     assert t["objective"] == pytest.approx(f["objective"], rel=0.02)
 
 
+@pytest.mark.native
 def test_time_domain_population_on_threads_equals_serial(tmp_path):
     """A time-domain job evaluated with its population's runs stepped at once on threads
     (native force path) gives the serial job's history to the last digit."""
-    from railmj.sim import native
-
-    if not native.available():
-        pytest.skip(f"native force path: {native.reason_unavailable()}")
     job = ride_job(max_evals=12, popsize=4)
     job["job"]["method"] = "time"
     job["base"] = {
@@ -447,7 +420,7 @@ def test_unstable_candidates_are_ranked_by_their_damping_ratio():
     candidate, the lower its penalty, and every penalty ranks after any feasible value;
     a divergence without a damping ratio ranks last."""
     from railmj.core.errors import SimulationError
-    from railmj.optimise import PENALTY, _penalty
+    from railmj.optimise.evaluation import PENALTY, _penalty
 
     def unstable(z):
         e = SimulationError("unstable")
@@ -461,7 +434,8 @@ def test_unstable_candidates_are_ranked_by_their_damping_ratio():
 def test_a_search_may_have_its_own_seed():
     """[[search]] seed overrides cma.seed for that search only (a multimodal search run
     from several seeds): the strategies start from different random streams."""
-    from railmj.optimise import _new_strategy, load_job
+    from railmj.optimise import load_job
+    from railmj.optimise.search import _new_strategy
 
     c = {"lateral.c": {"min": 1e3, "max": 1e5, "unit": "N s/m"}}
     job = {
@@ -496,9 +470,9 @@ def test_restarts_leave_a_plateau_and_resume_to_the_same_result(tmp_path, monkey
     max_evals; the runs
     are reported; a job resumed from a checkpoint cut in its second run ends with the
     same result (the restart is decided again from the replayed strategy)."""
-    import railmj.optimise as opt
+    import railmj.optimise.search as search
 
-    monkeypatch.setattr(opt, "evaluate", _plateau)
+    monkeypatch.setattr(search, "evaluate", _plateau)
     job = ride_job(max_evals=600, popsize=6, sigma0=0.02)
     one = run_job(job, tmp_path / "none", workers=1, log=quiet, replay=False)["searches"][0]
     flat = {"tolfun", "tolflatfitness"}  # pycma's names for "nothing changes any more"

@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_hostile_common import Sandbox, refused
 
 from railmj.core.errors import TrackError
 from railmj.track.measured import MAX_IRREGULARITY, read_measured_csv
+from tests.hostile import Sandbox, refused
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MJCF = ROOT / "mjcf"
 PROFILES = ROOT / "railmj" / "contact" / "data"
 
@@ -519,7 +519,7 @@ def test_mujoco_warnings_stay_out_of_the_working_folder(tmp_path):
     import subprocess
     import sys
 
-    from test_hostile_common import BASE_TOML
+    from tests.hostile import BASE_TOML
 
     (tmp_path / "base.toml").write_text(BASE_TOML)
     r = subprocess.run(

@@ -10,10 +10,10 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_hostile_common import Sandbox, refused
 
 from railmj.core.errors import RailmjError
 from railmj.sim.runconfig import SIMULATION_SCHEMA, resolve_config
+from tests.hostile import Sandbox, refused
 
 
 @pytest.fixture

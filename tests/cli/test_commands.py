@@ -4,9 +4,10 @@ import json
 from pathlib import Path
 
 import pytest
-from clihelp import REQUIRED_JSON_KEYS, railmj
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.clihelp import REQUIRED_JSON_KEYS, railmj
+
+ROOT = Path(__file__).resolve().parents[2]
 SHORT = [
     "--set",
     "simulation.duration=3",

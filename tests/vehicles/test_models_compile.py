@@ -13,7 +13,7 @@ from railmj.networks.realise import InerterCoupling
 from railmj.vehicles.modelcheck import load_model, run_warnings
 from railmj.vehicles.two_mass import build_model_a, build_model_b
 
-MJCF = Path(__file__).resolve().parents[1] / "mjcf"
+MJCF = Path(__file__).resolve().parents[2] / "mjcf"
 FILES = sorted(MJCF.glob("*/*.xml"))
 
 
@@ -114,7 +114,7 @@ LY = {
 def test_exported_two_axle_models_compile_and_run(tmp_path, lay):
     """railmj export-model writes the realised vehicle; it compiles on its own, shows its
     flywheels, and runs 1 s in plain MuJoCo without a warning."""
-    from clihelp import railmj
+    from tests.clihelp import railmj
 
     sets = [f"--set=vehicle.suspension.lateral.layout={lay}"] + [
         f"--set=vehicle.suspension.lateral.{k}={v}" for k, v in LY[lay].items()

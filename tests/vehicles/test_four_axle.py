@@ -1,6 +1,6 @@
 """Tier C/E: the four-axle bogied vehicle against theory and an independent model.
 
-tests/analytic/four_axle.py was written from docs/four_axle.md alone (it shares no code
+tests/reference/four_axle.py was written from docs/four_axle.md alone (it shares no code
 with railmj): the same linear 23-DOF vehicle assembled by hand as M, C, K matrices with
 the networks' state-space forms. The simulator's model is the compiled MuJoCo model,
 differentiated numerically (linear analysis) or stepped by RK4 (runs).
@@ -12,8 +12,6 @@ import json
 
 import numpy as np
 import pytest
-from analytic import four_axle as ref
-from clihelp import REQUIRED_JSON_KEYS, railmj
 from rerun.chunk import RrdReader
 from scipy.optimize import linear_sum_assignment
 
@@ -24,6 +22,8 @@ from railmj.core.errors import NetworkError
 from railmj.sim.simulate import simulate
 from railmj.track import make_track
 from railmj.vehicles import build_vehicle, load_vehicle_params
+from tests.clihelp import REQUIRED_JSON_KEYS, railmj
+from tests.reference import four_axle as ref
 
 V_OP = 33.5
 
@@ -84,7 +84,7 @@ def test_hand_formulas_for_the_carbody_modes():
     (carbody on the secondary in series with the primary; sway as the 2-DOF lateral /
     roll body on springs at their heights), with the tolerances of what the formulas
     neglect (bogie mass, damping, the wheelsets' creep compliance; stated in
-    tests/analytic/four_axle.py)."""
+    tests/reference/four_axle.py)."""
     lin = linearise(vehicle_at(params(0.3), V_OP))
     modes = [m for m in lin.modes() if m.eigenvalue.imag > 0]
 

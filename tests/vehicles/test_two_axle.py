@@ -1,16 +1,16 @@
 """Tier C: the two-axle vehicle against the independent analytic model.
 
-tests/analytic/two_axle.py was written from shared/reference alone (it shares no code
+tests/reference/two_axle.py was written from shared/reference alone (it shares no code
 with railmj); it solves the same linear 6-DOF equations in the frequency domain and
 statically.
 """
 
 import numpy as np
 import pytest
-from analytic import two_axle as ref
 
 from railmj.sim.simulate import simulate
 from railmj.track import make_track
+from tests.reference import two_axle as ref
 
 V = 31.0
 LAYOUTS = {

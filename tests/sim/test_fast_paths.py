@@ -1,5 +1,7 @@
 """Tier B: fast paths equal the reference path exactly (fixed seeds)."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -7,6 +9,19 @@ from railmj.sim.simulate import simulate
 
 #: a two-axle Ly6 lateral suspension (inerters, so flywheels and equalities in the model)
 LY6 = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
+
+#: the fast force paths compared with the NumPy reference (the C one where it is built)
+FAST_PATHS = ["python", pytest.param("native", marks=pytest.mark.native)]
+
+_NUMPY_RUNS: dict = {}
+
+
+def _numpy_run(cfg):
+    """The NumPy reference run of ``cfg``, once per config for the paths compared."""
+    key = json.dumps(cfg, sort_keys=True)
+    if key not in _NUMPY_RUNS:
+        _NUMPY_RUNS[key] = simulate(cfg, force="numpy")
+    return _NUMPY_RUNS[key]
 
 
 @pytest.mark.parametrize(
@@ -29,21 +44,21 @@ LY6 = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 
         LY6,
     ],
 )
-def test_plain_float_callback_equals_numpy_path(track, lateral):
+@pytest.mark.parametrize("path", FAST_PATHS)
+def test_plain_float_callback_equals_numpy_path(track, lateral, path):
     cfg = {
         "track": track,
         "simulation": {"speed": 25.0, "duration": 3.0, "settle": 0.5},
         "vehicle": {"suspension": {"lateral": lateral}},
     }
-    ref = simulate(cfg, force="numpy")
-    for path in ("python", "native"):
-        fast = simulate(cfg, force=path)
-        assert fast.force_path == path
-        assert set(fast.signals) == set(ref.signals)
-        for name in fast.signals:
-            np.testing.assert_array_equal(
-                fast.signals[name], ref.signals[name], err_msg=f"{path}: {name}"
-            )
+    ref = _numpy_run(cfg)
+    fast = simulate(cfg, force=path)
+    assert fast.force_path == path
+    assert set(fast.signals) == set(ref.signals)
+    for name in fast.signals:
+        np.testing.assert_array_equal(
+            fast.signals[name], ref.signals[name], err_msg=f"{path}: {name}"
+        )
 
 
 @pytest.mark.parametrize(
@@ -59,7 +74,8 @@ def test_plain_float_callback_equals_numpy_path(track, lateral):
         },
     ],
 )
-def test_four_axle_force_paths_are_identical(track):
+@pytest.mark.parametrize("path", FAST_PATHS)
+def test_four_axle_force_paths_are_identical(track, path):
     """The C callback, the plain-float and the NumPy paths give the same bits on the
     four-axle vehicle (all four track components, a curve transition)."""
     cfg = {
@@ -67,10 +83,10 @@ def test_four_axle_force_paths_are_identical(track):
         "track": track,
         "simulation": {"speed": 30.0, "duration": 1.5, "settle": 0.2},
     }
-    runs = {path: simulate(cfg, force=path) for path in ("numpy", "python", "native")}
-    for path in ("python", "native"):
-        for name, ref in runs["numpy"].signals.items():
-            np.testing.assert_array_equal(runs[path].signals[name], ref, err_msg=f"{path}: {name}")
+    run = simulate(cfg, force=path)
+    assert run.force_path == path
+    for name, ref in _numpy_run(cfg).signals.items():
+        np.testing.assert_array_equal(run.signals[name], ref, err_msg=f"{path}: {name}")
 
 
 def test_chunked_stepping_equals_one_rollout(monkeypatch):
@@ -209,6 +225,7 @@ def test_modal_frf_equals_direct_solves(name):
         assert np.any(lam.imag == 0) and np.any(lin.B1)  # the branches this case is for
 
 
+@pytest.mark.native
 def test_c_difference_loop_equals_the_python_loop():
     """The linearisation's central differences over the state in C give the same bits
     as the Python loop they replace (same operations, same order), and run."""
@@ -216,8 +233,6 @@ def test_c_difference_loop_equals_the_python_loop():
     from railmj.sim import native
     from railmj.vehicles import load_vehicle_params
 
-    if not native.available():
-        pytest.skip(f"native path off: {native.reason_unavailable()}")
     lat = dict(LY6)
     for params in (
         load_vehicle_params(None, {"suspension": {"lateral": lat}}),
@@ -237,6 +252,7 @@ def test_c_difference_loop_equals_the_python_loop():
         assert np.abs(fast.A).max() > 0
 
 
+@pytest.mark.native
 def test_a_kept_native_plan_is_used_only_while_it_reads_the_current_tables():
     """The linearisation keeps its native plan across candidates; ``reads`` must refuse
     it once any table it points to is another array (a new contact table, new loads)
@@ -245,8 +261,6 @@ def test_a_kept_native_plan_is_used_only_while_it_reads_the_current_tables():
     from railmj.sim import native
     from railmj.vehicles import load_vehicle_params
 
-    if not native.available():
-        pytest.skip(f"native path off: {native.reason_unavailable()}")
     veh = vehicle_at(load_vehicle_params(None, {"contact": {"kind": "profiles"}}), 30.0)
     linearise(veh)
     plan = veh._linearisation
@@ -317,6 +331,7 @@ def test_direct_solves_equal_the_modal_frf_of_a_vehicle():
     np.testing.assert_allclose(direct, modal, rtol=0, atol=1e-9 * np.abs(modal).max())
 
 
+@pytest.mark.native
 def test_runs_on_threads_equal_runs_one_after_the_other():
     """simulate_many on threads (each thread builds, checks the time step of and steps
     its run; the native runs share the C callback's installation) gives every run's
@@ -324,11 +339,8 @@ def test_runs_on_threads_equal_runs_one_after_the_other():
     Python-path config (linear contact with a flange spring) among them without mixing
     the callbacks."""
     from railmj.core.errors import RailmjError
-    from railmj.sim import native
     from railmj.sim.simulate import simulate_many
 
-    if not native.available():
-        pytest.skip(f"native path off: {native.reason_unavailable()}")
     base = {
         "track": {"kind": "random", "seed": 2, "length": 200.0},
         "simulation": {"speed": 30.0, "duration": 1.5, "settle": 0.5},

@@ -1,6 +1,6 @@
 """Linear analysis: eigenvalues, critical speed, frequency-domain ride (issue 4).
 
-The expected values come from the independent analytic 6-DOF model in tests/analytic.
+The expected values come from the independent analytic 6-DOF model in tests/reference.
 """
 
 import json
@@ -8,8 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from analytic import two_axle as ref
-from clihelp import REQUIRED_JSON_KEYS, railmj
 from scipy.optimize import linear_sum_assignment
 
 from railmj.analysis.frequency import frequency_run
@@ -17,8 +15,10 @@ from railmj.analysis.linear import critical_speed, least_damped, linearise, vehi
 from railmj.core.errors import SimulationError
 from railmj.sim.metrics import en12299
 from railmj.vehicles import load_vehicle_params
+from tests.clihelp import REQUIRED_JSON_KEYS, railmj
+from tests.reference import two_axle as ref
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LY6 = {"Ky": 2.555e5, "k": 5.0e5, "c": 2.5e4, "b": 3000.0, "bp": 300.0}
 LY1 = {"Ky": 2.555e5, "c": 1.51e4}
 

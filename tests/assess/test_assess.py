@@ -12,41 +12,16 @@ from __future__ import annotations
 import json
 import math
 import re
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from clihelp import ROOT, railmj
 
 from railmj import assess as A
+from tests.assess.quick import EXAMPLE, quick_assessment
+from tests.clihelp import railmj
 
-EXAMPLE = ROOT / "examples" / "assess_four_axle.toml"
 G = 9.80665  # the unit g of peak levels (railmj.assess.acceptance.G)
-
-#: the quick assessment the tests share (test_report.py too): the example, quick, with
-#: the sweep cut to 33.5-44.7 m/s and one friendliness curve, to keep the suite short
-QUICK_SETS = (
-    "assess.speeds=[33.5, 44.7]",
-    "assess.friendliness.radii=[600.0]",
-    "assess.friendliness.cant_heights=[0.15]",
-    "assess.friendliness.speeds=[26.8]",
-)
-
-
-def quick_assessment(tmp_path_factory) -> tuple[Path, object]:
-    """Run the shared quick assessment once per test session; ``(folder, process)``."""
-    base = tmp_path_factory.getbasetemp() / "shared_quick_assessment"
-    done = base / "assessment.json"
-    rc_file = base.parent / "shared_quick_assessment.rc"
-    if not done.is_file():
-        args = ["assess", str(EXAMPLE), "--quick", "--out", str(base)]
-        for s in QUICK_SETS:
-            args += ["--set", s]
-        r = railmj(*args)
-        assert done.is_file(), r.stdout + r.stderr
-        rc_file.write_text(json.dumps({"rc": r.returncode, "out": r.stdout, "err": r.stderr}))
-    return base, SimpleNamespace(**json.loads(rc_file.read_text()))
 
 
 @pytest.fixture(scope="module")
@@ -167,7 +142,7 @@ def test_track_shift_force_of_the_whole_vehicle_balances_the_cant_excess_at_low_
     from railmj.core.constants import GRAVITY
 
     plan = A.prepare({"vehicle": {"name": "four-axle"}, "track": {"kind": "erri-low"}})
-    runner = A._Runner(plan, True, lambda m: None)
+    runner = A.Runner(plan, True, lambda m: None)
     row = A.steady_curve(
         lambda cfg, v: runner.run("balance", cfg, v),
         runner.config,

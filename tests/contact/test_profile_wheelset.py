@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from clihelp import railmj
-from test_contact_geometry import _arcs
 
 from railmj import contact
 from railmj.analysis.linear import critical_speed, vehicle_at
@@ -23,6 +21,8 @@ from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
 from railmj.sim.simulate import prepare_run, run_prepared
 from railmj.vehicles import load_vehicle_params
+from tests.clihelp import railmj
+from tests.contact.arcs import arc_profiles
 
 Q0 = 47823.75  # four-axle static wheel load [N]
 
@@ -43,6 +43,7 @@ def four_axle(law="polach", **contact_over):
 
 
 @pytest.mark.parametrize("law", ["polach", "johnson-vermeulen", "linear"])
+@pytest.mark.native
 def test_native_path_equals_the_reference(law):
     """The C path performs the reference's operations in the same order except for the
     order of a few four-term sums and libm's atan/cbrt against NumPy's: the runs agree
@@ -139,7 +140,7 @@ def test_smooth_profiles_reduce_to_the_linear_model():
     2.8 % of those forces; the yaw-rate spin; 1/cos(g0) in the contact plane); the
     critical speeds agree within 1 % (measured 0.06 %): a sign or factor error in the
     geometry, the creepages or the normal loads moves it by far more."""
-    wheel, rail, _, kw = _arcs()
+    wheel, rail, _, kw = arc_profiles()
     import tempfile
     from pathlib import Path
 
@@ -307,6 +308,7 @@ def test_recording_holds_each_contact(tmp_path):
             assert any(p.endswith(what) for p in paths), (what, sorted(paths)[:20])
 
 
+@pytest.mark.native
 @pytest.mark.parametrize("law", ["polach", "johnson-vermeulen"])
 def test_native_contact_points_equal_the_reference(table, law):
     """A run's outputs take the contact points from the native force code; at states
@@ -314,10 +316,6 @@ def test_native_contact_points_equal_the_reference(table, law):
     they equal the NumPy reference to round-off (1e-10 of the wheel load), and a state
     the native code stops on is left to the reference, which raises as a run does.
     (Saturating laws: the linear law's spin creep in flange contact lifts wheels.)"""
-    from railmj.sim import native
-
-    if not native.available():
-        pytest.skip("native module not built")
     rng = np.random.default_rng(7)
     n = 400
     yr = rng.uniform(-7.5e-3, 7.5e-3, n)

@@ -1,4 +1,4 @@
-"""Self-checks of the independent analytic reference in ``tests/analytic``.
+"""Self-checks of the independent analytic reference in ``tests/reference``.
 
 These tests check the reference against theory (closed forms, limits, conservation,
 kinematics, reference tables) so that it can be trusted when it is used to check the
@@ -10,14 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-try:
-    from tests.analytic import networks_ref as nr
-    from tests.analytic import two_axle as ta
-    from tests.analytic import two_mass as tm
-except ImportError:  # tests/ itself on sys.path (pytest rootdir-less import mode)
-    from analytic import networks_ref as nr  # type: ignore[no-redef]
-    from analytic import two_axle as ta  # type: ignore[no-redef]
-    from analytic import two_mass as tm  # type: ignore[no-redef]
+from tests.reference import networks_ref as nr
+from tests.reference import two_axle as ta
+from tests.reference import two_mass as tm
 
 INF = np.inf
 S = 1j * 2 * np.pi * np.array([0.05, 0.3, 1.0, 2.7, 8.0, 25.0, 90.0]) - 0.2

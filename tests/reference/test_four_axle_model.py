@@ -1,6 +1,6 @@
 """Self-consistency of the independent four-axle reference model (no railmj).
 
-``tests/analytic/four_axle.py`` is written from ``docs/four_axle.md`` alone; these
+``tests/reference/four_axle.py`` is written from ``docs/four_axle.md`` alone; these
 tests check it against closed forms, limits and balances that do not share its code.
 """
 
@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.analytic import four_axle as fa
-from tests.analytic import networks_ref as nr
+from tests.reference import four_axle as fa
+from tests.reference import networks_ref as nr
 
 V_OP = 33.5
 LAM = 0.3

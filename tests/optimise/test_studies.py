@@ -10,8 +10,6 @@ import copy
 import json
 import math
 import shutil
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,9 +19,7 @@ from railmj.analysis.linear import critical_speed, vehicle_at
 from railmj.core.errors import ConfigError
 from railmj.optimise import candidate_config, evaluate, load_job, run_job
 from railmj.sim.runconfig import resolve_config
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from analytic import two_axle as ref  # noqa: E402
+from tests.reference import two_axle as ref
 
 V = 31.0
 R, CANT = 1000.0, math.pi / 30

@@ -9,11 +9,11 @@ import shutil
 import sys
 
 import pytest
-from clihelp import railmj
-from test_assess import quick_assessment
-from test_optimise import LY2, quiet, ride_job
 
 from railmj.optimise import run_job
+from tests.assess.quick import quick_assessment
+from tests.clihelp import railmj
+from tests.optimise.jobs import LY2, quiet, ride_job
 
 IMG = 'src="data:image/png;base64,'
 DATA_URI = re.compile(r"data:image/png;base64,[A-Za-z0-9+/=]+")

@@ -23,11 +23,11 @@ import time
 from pathlib import Path
 
 import pytest
-from test_hostile_common import Sandbox, cli, files_under, refused
 
 from railmj.core.tables import to_toml
+from tests.hostile import Sandbox, cli, files_under, refused
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 JOB = {
     "job": {"name": "hostile", "method": "frequency", "objective": "rms"},
@@ -492,14 +492,16 @@ def test_a_hostile_checkpoint_cannot_run_code(tmp_path, finished, form):
 
 
 def test_the_checkpoint_reader_has_no_code_paths():
-    """The journal is read with json alone: no pickle, marshal, eval or exec."""
-    import inspect
-
+    """The journal is read with json alone: no pickle, marshal, eval or exec anywhere in
+    the optimiser (its journal module, and every module that hands it records)."""
     import railmj.optimise as opt
 
-    src = inspect.getsource(opt)
-    for bad in ("import pickle", "pickle.load", "marshal", "eval(", "exec(", "yaml.load"):
-        assert bad not in src, bad
+    files = sorted(Path(opt.__file__).parent.glob("*.py"))
+    assert any(f.name == "journal.py" for f in files)
+    for f in files:
+        src = f.read_text()
+        for bad in ("import pickle", "pickle.load", "marshal", "eval(", "exec(", "yaml.load"):
+            assert bad not in src, (f.name, bad)
 
 
 def test_a_valid_checkpoint_resumes(tmp_path, finished):
