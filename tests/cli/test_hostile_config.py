@@ -7,6 +7,8 @@ cases (hypothesis) throw arbitrary values at every field of the config schema.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -486,29 +488,60 @@ _TRACK_KEYS = {
     "sum": ["tracks"],
     "measured": ["path"],
 }  # fmt: skip
+_EXAMPLE_CSV = Path(__file__).resolve().parents[2] / "examples" / "measured_track.csv"
 _TRACK_BASE = {
     "random": {"length": 400.0},
     "erri-low": {"length": 400.0},
     "curve": {"radius": 1000.0, "cant": 0.1, "speed": 31.0, "times": [1.0, 1.0, 1.0, 1.0]},
     "kink": {"amplitude": 0.01, "start": 10.0, "length": 5.0},
     "sum": {"tracks": [{"kind": "kink", "amplitude": 0.01, "start": 10.0, "length": 5.0}]},
-    "measured": {"path": "nowhere.csv"},
+    "measured": {"path": "small.csv"},  # written by the test in its folder
 }
+#: a drawn value meaning "keep the base value" (or leave the key at its default)
+_KEEP = object()
 
 
-@settings(max_examples=150, deadline=None, database=None, suppress_health_check=list(HealthCheck))
-@given(data=st.data())
-def test_any_track_value_is_built_or_refused(data):
+def test_any_track_value_is_built_or_refused(tmp_path):
     """Any value of any key of any built-in track kind: the track is built (or the value
-    refused) with a railmj error, never another exception."""
+    refused) with a railmj error, never another exception. Every kind starts from a valid
+    base (the measured kind from a real CSV: the shipped example or a small one written
+    here), and the property fails if some kind never had a case accepted: a base that is
+    itself refused would make every drawn case a refusal and the test vacuous."""
     from railmj.track import Track, make_track
 
-    kind = data.draw(st.sampled_from(sorted(_TRACK_KEYS)))
-    key = data.draw(st.sampled_from(_TRACK_KEYS[kind]))
-    value = data.draw(_VALUES)
-    cfg = {"kind": kind, **_TRACK_BASE[kind], key: value}
-    try:
-        track = make_track(resolve_config({"track": cfg}).track)
-    except RailmjError:
-        return
-    assert isinstance(track, Track)
+    small = tmp_path / "small.csv"
+    small.write_text(
+        "s,lateral_mm,vertical_mm,gauge_mm,cross_level_mrad\n"
+        + "".join(f"{0.5 * i},{0.1 * i},{-0.2 * i},0.0,{0.05 * i}\n" for i in range(40)),
+        encoding="utf-8",
+    )
+    bases = {**_TRACK_BASE, "measured": {"path": str(small)}}
+    for kind, base in bases.items():  # every base is itself a valid track
+        assert isinstance(
+            make_track(resolve_config({"track": {"kind": kind, **base}}).track), Track
+        )
+    paths = st.sampled_from([str(_EXAMPLE_CSV), str(small), small]) | _VALUES
+    accepted = dict.fromkeys(_TRACK_KEYS, 0)
+
+    @settings(
+        max_examples=150, deadline=None, database=None, suppress_health_check=list(HealthCheck)
+    )
+    @given(data=st.data())
+    def check(data):
+        kind = data.draw(st.sampled_from(sorted(_TRACK_KEYS)))
+        key = data.draw(st.sampled_from(_TRACK_KEYS[kind]))
+        drawn = paths if (kind, key) == ("measured", "path") else _VALUES
+        value = data.draw(st.just(_KEEP) | drawn)
+        cfg = {"kind": kind, **bases[kind]}
+        if value is not _KEEP:
+            cfg[key] = value
+        try:
+            track = make_track(resolve_config({"track": cfg}).track)
+        except RailmjError:
+            return
+        assert isinstance(track, Track)
+        accepted[kind] += 1
+
+    check()
+    never = [k for k, n in accepted.items() if n == 0]
+    assert not never, f"no drawn case of track kind(s) {never} was accepted: {accepted}"
