@@ -28,7 +28,7 @@ import numpy as np
 
 from railmj.analysis.frequency import ride_evaluation
 from railmj.core.tables import load_toml
-from railmj.optimise import _grid_configs
+from railmj.optimise.evaluation import _grid_configs
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = 0.2  # s per candidate (9 grid points)

@@ -28,6 +28,7 @@ __all__ = [
     "Table",
     "Text",
     "cli_type",
+    "is_number",
     "validate",
 ]
 
@@ -41,7 +42,8 @@ REQUIRED = _Required()
 """Marker default: the field must be given."""
 
 
-def _is_number(v: Any) -> bool:
+def is_number(v: Any) -> bool:
+    """An int or a float, not a bool (NaN and inf included: see :class:`Num`)."""
     return isinstance(v, int | float) and not isinstance(v, bool)
 
 
@@ -67,7 +69,7 @@ class Num:
     def check(self, where: str, v: Any) -> float | str:
         if self.auto and v == "auto":
             return "auto"
-        if not _is_number(v):
+        if not is_number(v):
             also = ' or "auto"' if self.auto else ""
             raise ConfigError(f"{where} must be a number [{self.unit}]{also}, got {v!r}")
         x = float(v)

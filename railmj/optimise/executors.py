@@ -1,0 +1,234 @@
+"""Where candidates are evaluated: this process, local worker processes, threads or a
+Dask cluster, all behind one interface (:class:`Executor`)."""
+
+from __future__ import annotations
+
+import abc
+import math
+import os
+import threading
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+
+from railmj.core.constants import BLAS_THREAD_VARS
+from railmj.core.errors import ConfigError
+from railmj.optimise.evaluation import evaluate, evaluate_many
+
+
+class Executor(abc.ABC):
+    """Where a generation's tasks are evaluated: ``map(fn, tasks)`` returns
+    ``[fn(t) for t in tasks]`` in order (``fn`` a module-level function: worker processes
+    and Dask pickle it by its module path); ``close()`` releases the workers. Also a
+    context manager that closes on exit. ``workers`` is how many tasks run at once."""
+
+    workers: int = 1
+
+    @abc.abstractmethod
+    def map(self, fn: Callable, tasks: Sequence) -> list: ...
+
+    def close(self) -> None:  # noqa: B027 (nothing to release by default)
+        pass
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class SerialExecutor(Executor):
+    """Evaluate in this process."""
+
+    def map(self, fn: Callable, tasks: Sequence) -> list:
+        return [fn(t) for t in tasks]
+
+
+def _worker_init(parent: int | None = None) -> None:
+    """A worker process: Ctrl-C is the parent's to handle; MuJoCo's warnings go to
+    railmj; and the worker ends when its parent does, however the parent ended (kill
+    -9 included): a watchdog thread polls the parent's pid (:func:`_watch_parent`)."""
+    import signal
+
+    from railmj.core.errors import install_mujoco_warnings
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    install_mujoco_warnings()
+    if parent is not None:
+        threading.Thread(
+            target=_watch_parent, args=(parent,), daemon=True, name="railmj-watchdog"
+        ).start()
+
+
+#: how often a worker checks that its parent is alive [s]
+WATCHDOG_INTERVAL = 0.25
+
+
+def _watch_parent(parent: int) -> None:
+    """End this process as soon as ``parent`` is no longer its parent (it died: the
+    orphan was handed to init or a subreaper)."""
+    while True:
+        if os.getppid() != parent:
+            os._exit(1)
+        time.sleep(WATCHDOG_INTERVAL)
+
+
+def max_workers() -> int:
+    """Most local worker processes (or threads) a job may ask for: four per core."""
+    return 4 * max(1, os.cpu_count() or 1)
+
+
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+
+
+def check_executor_args(
+    workers: int | None = None, scheduler: str | None = None, threads: bool = False
+) -> None:
+    """Check ``--workers`` and ``--scheduler`` before anything runs: workers an integer
+    in [1, :func:`max_workers`]; the scheduler ``local`` or ``scheme://host:port`` and,
+    for ``tcp``, reachable (a connection is tried, 5 s at most)."""
+    from railmj.core.schema import Int
+
+    if workers is not None:
+        Int(lo=1, hi=max_workers(), unit="processes").check("--workers", workers)
+    if scheduler is None:
+        return
+    if threads:
+        raise ConfigError("--threads evaluates in this process: it excludes --scheduler")
+    if not isinstance(scheduler, str) or not scheduler.strip():
+        raise ConfigError(f"--scheduler must be 'local' or tcp://host:port, got {scheduler!r}")
+    if scheduler == "local":
+        return
+    from urllib.parse import urlsplit
+
+    u = urlsplit(scheduler)
+    try:
+        port = u.port
+    except ValueError:
+        port = None
+    if u.scheme not in _SCHEMES or not u.hostname or port is None or u.path not in ("", "/"):
+        raise ConfigError(
+            f"--scheduler must be 'local' or scheme://host:port with a scheme of "
+            f"{list(_SCHEMES)} and a port number, got {scheduler!r}"
+        )
+    if u.scheme == "tcp":
+        import socket
+
+        try:
+            socket.create_connection((u.hostname, port), timeout=5.0).close()
+        except OSError as exc:
+            raise ConfigError(
+                f"--scheduler {scheduler!r}: no Dask scheduler reachable there "
+                f"({exc.strerror or exc}); start one (dask scheduler) or use "
+                "--scheduler local"
+            ) from None
+
+
+def _ping(i: int) -> int:
+    return i
+
+
+class ProcessExecutor(Executor):
+    """Evaluate on ``workers`` local processes (default: all cores)."""
+
+    def __init__(self, workers: int | None = None):
+        check_executor_args(workers)
+        self.workers = workers or os.cpu_count() or 1
+        import multiprocessing as mp
+
+        # one BLAS thread per worker (see BLAS_THREAD_VARS); spawned children read
+        # these at start-up
+        saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARS}
+        os.environ.update({k: "1" for k, v in saved.items() if v is None})
+        try:
+            self._pool = ProcessPoolExecutor(
+                self.workers,
+                mp_context=mp.get_context("spawn"),
+                initializer=_worker_init,
+                initargs=(os.getpid(),),
+            )
+            # start the workers now, while the environment says one thread
+            list(self._pool.map(_ping, range(self.workers)))
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+
+    def map(self, fn: Callable, tasks: Sequence) -> list:
+        # one message per worker and generation: a frequency-domain candidate takes a
+        # few milliseconds, comparable to a round trip through the pool's queues
+        chunk = max(1, math.ceil(len(tasks) / self.workers))
+        return list(self._pool.map(fn, tasks, chunksize=chunk))
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor(Executor):
+    """Evaluate on a Dask cluster: ``address`` of a scheduler (``tcp://host:port``) or
+    ``"local"`` for a local cluster (needs the ``[dist]`` extra)."""
+
+    def __init__(self, address: str, workers: int | None = None):
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            raise ConfigError(
+                "the Dask backend needs dask[distributed]: pip install -e '.[dist]'"
+            ) from None
+        check_executor_args(workers, address)
+        if address == "local":
+            self._cluster = LocalCluster(
+                n_workers=workers or 2, threads_per_worker=1, processes=True
+            )
+            self._client = Client(self._cluster)
+        else:
+            self._cluster = None
+            try:
+                self._client = Client(address, timeout=10)
+            except (OSError, TimeoutError) as exc:
+                raise ConfigError(
+                    f"--scheduler {address!r}: cannot connect to a Dask scheduler there: {exc}"
+                ) from None
+        # a local cluster's worker processes watch this process themselves (Dask's
+        # nanny) and end with it; a remote cluster's workers are the cluster's
+        self.workers = len(self._client.scheduler_info().get("workers", {})) or 1
+
+    def map(self, fn: Callable, tasks: Sequence) -> list:
+        futures = self._client.map(fn, list(tasks), pure=False)
+        return self._client.gather(futures)
+
+    def close(self) -> None:
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+class ThreadExecutor(Executor):
+    """Evaluate a population in this process, its time-domain runs stepped at once on
+    ``workers`` threads (native force path; frequency-domain candidates are evaluated
+    one by one, they are too short to gain)."""
+
+    def __init__(self, workers: int | None = None):
+        self.workers = workers or os.cpu_count() or 1
+
+    def map(self, fn: Callable, tasks: Sequence) -> list:
+        if fn is evaluate:
+            return evaluate_many(list(tasks), threads=self.workers)
+        return [fn(t) for t in tasks]
+
+
+def make_executor(
+    workers: int | None = None, scheduler: str | None = None, threads: bool = False
+) -> Executor:
+    """The executor of ``--workers``/``--scheduler``/``--threads`` (checked first:
+    :func:`check_executor_args`)."""
+    check_executor_args(workers, scheduler or None, threads)
+    if scheduler:
+        return DaskExecutor(scheduler, workers)
+    if threads:
+        return ThreadExecutor(workers)
+    if workers == 1:
+        return SerialExecutor()
+    return ProcessExecutor(workers)

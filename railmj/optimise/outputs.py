@@ -1,0 +1,273 @@
+"""A job's output folder: ``summary.json``, ``history.csv``, ``searches.csv``, the
+best designs (``best_<search>.toml``) and the recording of the best one."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from railmj.core.errors import RailmjError
+from railmj.core.files import atomic_write, write_json
+from railmj.core.keys import BEST_GLOB, HISTORY, RECORDING, SEARCHES, SUMMARY
+from railmj.core.tables import to_toml
+from railmj.networks.layouts import collapsed_layout, layout
+from railmj.optimise.design import _expand, _sites_of, _vehicle_table, candidate_config
+from railmj.optimise.evaluation import PENALTY
+from railmj.optimise.job import Job, _restarts
+from railmj.optimise.specs import _unit_of
+
+
+def _constraint_table(job: Job, g: Sequence[float]) -> list[dict]:
+    """The constraint values ``g`` (<= 0 feasible) of a design by name, with the
+    measured value, its limit and the margin (limit side positive)."""
+    rows = []
+    k = 0
+    grid = job.constraints.get("grid")
+    if grid:
+        for i, V in enumerate(grid["speeds"]):
+            for j, lam in enumerate(grid["conicities"]):
+                lim = float(grid["max_ratio"][i][j])
+                rows.append(
+                    {
+                        "name": f"grid rms ratio at {V:g} m/s, conicity {lam:g}",
+                        "value": g[k] + lim,
+                        "limit": lim,
+                        "unit": "- (RMS / base vehicle's RMS, at most)",
+                        "margin": -g[k],
+                    }
+                )
+                k += 1
+    st = job.constraints.get("stability")
+    if st:
+        for lam in st["conicities"]:
+            rows.append(
+                {
+                    "name": f"least damping ratio up to {st['up_to_speed']:g} m/s, "
+                    f"conicity {lam:g}",
+                    "value": st["min_damping"] - g[k],
+                    "limit": st["min_damping"],
+                    "unit": "- (at least)",
+                    "margin": -g[k],
+                }
+            )
+            k += 1
+    for site, lim in job.constraints.get("static_stiffness", {}).items():
+        rows.append(
+            {
+                "name": f"static stiffness of {site}",
+                "value": (g[k] + 1.0) * lim["max"],
+                "limit": lim["max"],
+                "unit": f"{lim['unit']} (at most)",
+                "margin": -g[k],
+            }
+        )
+        k += 1
+    return rows
+
+
+def _file_name(search_name: str) -> str:
+    """``best_<search>.toml`` with anything but letters, digits and ``._+=-`` as ``_``."""
+    import re
+
+    head, tail = BEST_GLOB.split("*")
+    return re.sub(r"[^A-Za-z0-9._+=-]+", "_", f"{head}{search_name}").rstrip("_") + tail
+
+
+def _write_outputs(
+    job: Job,
+    states,
+    reference,
+    out: Path,
+    wall: float,
+    replay: bool,
+    log,
+    assessed: Mapping | None = None,
+) -> dict:
+    assessed = assessed or {}
+    rows = []
+    for si, (st, search) in enumerate(zip(states, job.searches, strict=True)):
+        best = st.best
+        entry = {
+            "search": search.name,
+            "evaluations": st.evaluations,
+            "generations": st.generation,
+            "stop": st.stop,
+            "feasible": best is not None,
+        }
+        if _restarts(job, si):
+            entry["runs"] = [dict(r) for r in st.runs]
+        if job.sweep:
+            entry["group"] = search.group
+            entry["sweep"] = dict(search.sweep)
+        if best is not None:
+            entry["objective"] = best["objective"]
+            entry["rms"] = best["rms"]
+            entry["parameters"] = {
+                p.path: {"value": v, "unit": p.unit}
+                for p, v in zip(search.parameters, best["x"], strict=True)
+            }
+            if best.get("constraints"):
+                table = _constraint_table(job, best["constraints"])
+                entry["constraints"] = table
+                entry["binding_constraint"] = min(table, key=lambda r: r["margin"])
+            if si in assessed:
+                entry["assess"] = assessed[si]
+            cfg = candidate_config(job.base, search.overrides, search.parameters, best["x"])
+            table = _vehicle_table(cfg, {})
+            for site, sus in table["suspension"].items():
+                if str(sus.get("layout", "")).startswith("GN"):
+                    vals = {k: v for k, v in sus.items() if k != "layout"}
+                    net = layout(sus["layout"], **vals)
+                    entry.setdefault("collapsed_layouts", {})[site] = collapsed_layout(
+                        net, search.static or "ky"
+                    )
+            if len(entry.get("collapsed_layouts", {})) == 1:
+                entry["collapsed_layout"] = next(iter(entry["collapsed_layouts"].values()))
+            name = _file_name(search.name)
+            atomic_write(out / name, lambda p, c=cfg: p.write_text(to_toml(c)))
+            entry["vehicle_config"] = name
+        rows.append(entry)
+    feasible = [r for r in rows if r["feasible"]]
+    feasible.sort(key=lambda r: r["objective"])
+    first = next((r for r in rows if r["feasible"]), None)
+    for rank, r in enumerate(feasible, 1):
+        r["rank"] = rank
+        if first is not None and first["objective"] > 0:
+            r["improvement_over_first_search"] = 1.0 - r["objective"] / first["objective"]
+    summary = {
+        "job": job.name,
+        "method": job.method,
+        "objective": job.objective["kind"],
+        "wall_time": wall,
+        "reference": reference,
+        "searches": rows,
+        "ranking": [r["search"] for r in feasible],
+        "units": {"objective": _objective_unit(job), "wall_time": "s"},
+    }
+    if job.sweep:
+        summary["sweep"] = {k: {"values": v["values"], **_unit_of(v)} for k, v in job.sweep.items()}
+    if None in assessed:
+        summary["reference_assess"] = assessed[None]
+    _write_search_table(job, rows, out)
+    # history CSV
+    keys: list[str] = []
+    for st in states:
+        for row in st.history:
+            for k in row:
+                if k not in keys:
+                    keys.append(k)
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=keys)
+    w.writeheader()
+    for st in states:
+        for row in st.history:
+            w.writerow(row)
+    atomic_write(out / HISTORY, lambda p: p.write_text(buf.getvalue()))
+    if replay and feasible:
+        try:
+            _write_recording(job, states, feasible[0], out)
+            summary["recording"] = RECORDING
+        except RailmjError as exc:  # a replay failure must not lose the results
+            summary["recording_error"] = str(exc)
+            log(f"recording skipped: {exc}")
+    write_json(out / SUMMARY, summary)
+    return summary
+
+
+def _objective_unit(job: Job) -> str:
+    kind = job.objective["kind"]
+    if kind == "rms":
+        return "m/s^2"
+    if kind == "element":
+        target = _expand(job.objective["parameter"], _sites_of(job.base))
+        units = {p.unit for se in job.searches for p in se.parameters if p.path == target}
+        return units.pop() if len(units) == 1 else "the element's unit"
+    if kind == "P":
+        return "- (relative to the base vehicle)"
+    return "see the job"
+
+
+def _flat(prefix: str, value, out: dict) -> None:
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            _flat(f"{prefix}.{k}" if prefix else str(k), v, out)
+    else:
+        out[prefix] = value
+
+
+def _write_search_table(job: Job, rows: Sequence[Mapping], out: Path) -> None:
+    """``searches.csv``: one row per search (sweep values, result, binding constraint,
+    collapsed layout, parameters, assessments), for tables and plots."""
+    table = []
+    for r in rows:
+        row: dict = {"search": r["search"]}
+        if job.sweep:
+            row["group"] = r["group"]
+            for k, v in r["sweep"].items():
+                row[k] = v
+        row.update(
+            {
+                "feasible": r["feasible"],
+                "objective": r.get("objective", ""),
+                "rms": r.get("rms", ""),
+                "evaluations": r["evaluations"],
+                "stop": ";".join(f"{k}={v}" for k, v in r["stop"].items()),
+            }
+        )
+        if "binding_constraint" in r:
+            b = r["binding_constraint"]
+            row["binding_constraint"] = b["name"]
+            row["binding_margin"] = b["margin"]
+        if "collapsed_layout" in r:
+            row["collapsed_layout"] = r["collapsed_layout"]
+        for path, pv in r.get("parameters", {}).items():
+            row[f"{path} [{pv['unit']}]"] = pv["value"]
+        _flat("assess", r.get("assess", {}), row)
+        table.append(row)
+    keys: list[str] = []
+    for row in table:
+        keys += [k for k in row if k not in keys]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=keys)
+    w.writeheader()
+    w.writerows(table)
+    atomic_write(out / SEARCHES, lambda p: p.write_text(buf.getvalue()))
+
+
+def _write_recording(job: Job, states, best_row: Mapping, out: Path) -> None:
+    from railmj.io.recording import convergence_part
+    from railmj.io.run_recording import record_run
+    from railmj.sim.simulate import simulate
+
+    hist = {}
+    for st, search in zip(states, job.searches, strict=True):
+        if not st.history:
+            continue
+        obj = np.array([h["objective"] for h in st.history], dtype=float)
+        obj[obj >= PENALTY] = np.nan
+        best = np.fmin.accumulate(np.where(np.isnan(obj), np.inf, obj))
+        best[np.isinf(best)] = np.nan
+        hist[f"{search.name}/objective"] = obj
+        hist[f"{search.name}/best"] = best
+    n = max(len(v) for v in hist.values())
+    padded = {k: np.concatenate([v, np.full(n - len(v), np.nan)]) for k, v in hist.items()}
+    padded["evaluations"] = np.arange(1, n + 1)
+    conv = convergence_part(padded, x_key="evaluations")
+    si = [s.name for s in job.searches].index(best_row["search"])
+    search = job.searches[si]
+    cfg = candidate_config(job.base, search.overrides, search.parameters, states[si].best["x"])
+    sim = cfg.setdefault("simulation", {})
+    sim["duration"] = min(float(sim.get("duration", 30.0)), 20.0)
+    sim["settle"] = min(float(sim.get("settle", 5.0)), 0.5 * sim["duration"])
+    sim["metrics_window"] = []
+    result = simulate(cfg)
+    record_run(
+        result,
+        out / RECORDING,
+        extra_parts=[conv],
+        meta={"job": job.name, "best design": best_row["search"]},
+    )
