@@ -27,6 +27,13 @@ import scipy.fft as sp_fft
 
 from railmj.analysis.linear import COMPONENTS, VehicleStateSpace, linearise, vehicle_at
 from railmj.core.errors import ParameterError, SimulationError, check_finite_tree
+from railmj.core.keys import (
+    LEAST_DAMPED_MODE,
+    LEAST_DAMPING_RATIO,
+    RMS_LATERAL_ACCEL,
+    RMS_LATERAL_ACCEL_PSD,
+    RMS_LATERAL_ACCEL_WD_PSD,
+)
 from railmj.sim.metrics import en12299, summarise
 from railmj.sim.runconfig import RunConfig, resolve_config
 from railmj.track import make_track
@@ -247,10 +254,10 @@ def ride_evaluation(config: Mapping | RunConfig) -> dict:
     rms = np.sqrt(np.mean(series[mask] ** 2, axis=0))
     check_finite_tree(rms, "the frequency-domain ride")
     return {
-        "rms_lateral_accel": float(np.mean(rms)),
+        RMS_LATERAL_ACCEL: float(np.mean(rms)),
         "points": {n.split("@", 1)[1]: float(r) for n, r in zip(names, rms, strict=True)},
-        "least_damping_ratio": weak.damping_ratio,
-        "least_damped_mode": weak.label,
+        LEAST_DAMPING_RATIO: weak.damping_ratio,
+        LEAST_DAMPED_MODE: weak.label,
         "modal": lin.modal,
         "speed": cfg.speed,
     }
@@ -284,17 +291,15 @@ def frequency_run(config: Mapping | RunConfig, psd: bool = True) -> dict:
         "wall_time": 0.0,
         "real_time_factor": None,
         "track": cfg.track.get("kind"),
-        "least_damping_ratio": weak.damping_ratio,
-        "least_damped_mode": weak.label,
+        LEAST_DAMPING_RATIO: weak.damping_ratio,
+        LEAST_DAMPED_MODE: weak.label,
         "modal": lin.modal,
     }
     out = summarise(signals, vehicle=veh, dt=dt, info=info)
     if psd and getattr(track, "has_psd", False):
         ride = veh.ride_points
-        out["rms_lateral_accel_psd"] = float(
-            np.mean([psd_rms(lin, track, f"a_y@{p}") for p in ride])
-        )
-        out["rms_lateral_accel_wd_psd"] = float(
+        out[RMS_LATERAL_ACCEL_PSD] = float(np.mean([psd_rms(lin, track, f"a_y@{p}") for p in ride]))
+        out[RMS_LATERAL_ACCEL_WD_PSD] = float(
             np.mean([psd_rms(lin, track, f"a_y@{p}", "Wd") for p in ride])
         )
     out["wall_time"] = time.perf_counter() - t0

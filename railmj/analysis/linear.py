@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from railmj.core.constants import NEUTRAL_RATE
 from railmj.core.errors import ParameterError, RailmjError, SimulationError, check_positive
 from railmj.core.tables import tree_copy
 from railmj.sim.forces import prescribed_forces
@@ -213,7 +214,7 @@ class VehicleStateSpace:
         the same as :func:`least_damped` of :meth:`modes`, without labelling every mode."""
         lam, _ = self.eig()
         mag = np.abs(lam)
-        ok = mag > 1e-6
+        ok = mag > NEUTRAL_RATE
         zeta = np.where(ok, -lam.real / np.where(ok, mag, 1.0), np.inf)
         k = int(np.argmin(zeta))
         return self._mode(k)
@@ -685,11 +686,8 @@ def _jname(m, dof: int) -> str:
 
 def least_damped(modes: Sequence[Mode], max_rate: float | None = None) -> Mode:
     """The mode of least damping ratio (neutral drift modes excluded)."""
-    cand = [
-        mo
-        for mo in modes
-        if abs(mo.eigenvalue) > 1e-6 and (max_rate is None or abs(mo.eigenvalue) <= max_rate)
-    ]
+    hi = math.inf if max_rate is None else max_rate
+    cand = [mo for mo in modes if NEUTRAL_RATE < abs(mo.eigenvalue) <= hi]
     return min(cand, key=lambda mo: mo.damping_ratio)
 
 

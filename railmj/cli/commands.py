@@ -8,6 +8,13 @@ import sys
 import time
 
 from railmj.core.errors import ConfigError, ResourceError
+from railmj.core.keys import (
+    LEAST_DAMPED_MODE,
+    LEAST_DAMPING_RATIO,
+    RMS_LATERAL_ACCEL,
+    RMS_LATERAL_ACCEL_WD,
+    TGAMMA_MEAN,
+)
 
 __all__ = ["DEMO_CONFIG", "register"]
 
@@ -44,8 +51,8 @@ def _print_summary(summary: dict, out=sys.stdout) -> None:
     )
     ride = ", ".join(summary["ride_points"])
     print(
-        f"  RMS lateral acceleration ({ride}) : {summary['rms_lateral_accel']:.5f} m/s^2 "
-        f"(Wd {summary['rms_lateral_accel_wd']:.5f})",
+        f"  RMS lateral acceleration ({ride}) : {summary[RMS_LATERAL_ACCEL]:.5f} m/s^2 "
+        f"(Wd {summary[RMS_LATERAL_ACCEL_WD]:.5f})",
         file=out,
     )
     for name, p in summary["points"].items():
@@ -54,7 +61,7 @@ def _print_summary(summary: dict, out=sys.stdout) -> None:
             f"    {name:<14} a_y RMS {p['rms_a_y']:.5f}  peak {p['peak_a_y']:.5f}{vert} m/s^2",
             file=out,
         )
-    print(f"  mean T-gamma : {summary['tgamma_mean']:.4f} N", file=out)
+    print(f"  mean T-gamma : {summary[TGAMMA_MEAN]:.4f} N", file=out)
     for k, w in summary["wheels"].items():
         print(
             f"    {k:<12} T-gamma {w['tgamma']:9.4f} N   Y {w['Y_mean'] / 1e3:8.3f} kN   "
@@ -206,21 +213,26 @@ def _vehicle_from_args(args):
 
 def _cmd_modes(args) -> int:
     from railmj.analysis.linear import least_damped, linearise, vehicle_at
+    from railmj.core.constants import NEUTRAL_RATE
 
     cfg, params = _vehicle_from_args(args)
     V = float(args.speed if args.speed is not None else cfg.speed)
     lin = linearise(vehicle_at(params, V))
     modes = [m for m in lin.modes() if m.eigenvalue.imag >= 0]
     if not args.all:
-        modes = [m for m in modes if m.label != "suspension internal" and abs(m.eigenvalue) > 1e-6]
+        modes = [
+            m
+            for m in modes
+            if m.label != "suspension internal" and abs(m.eigenvalue) > NEUTRAL_RATE
+        ]
     weak = least_damped(lin.modes())
     if args.json:
         print(
             json.dumps(
                 {
                     "speed": V,
-                    "least_damping_ratio": weak.damping_ratio,
-                    "least_damped_mode": weak.label,
+                    LEAST_DAMPING_RATIO: weak.damping_ratio,
+                    LEAST_DAMPED_MODE: weak.label,
                     "stable": weak.damping_ratio > 0,
                     "modes": [m.as_dict() for m in modes],
                     "units": {"frequency_hz": "Hz", "eigenvalue": "1/s"},
@@ -258,7 +270,7 @@ def _cmd_critical_speed(args) -> int:
         "critical_speed": cs.speed,
         "tolerance": cs.tolerance,
         "mode": cs.mode.as_dict() if cs.mode else None,
-        "sweep": [{"speed": v, "least_damping_ratio": z} for v, z in cs.sweep],
+        "sweep": [{"speed": v, LEAST_DAMPING_RATIO: z} for v, z in cs.sweep],
         "range": [args.vmin, args.vmax],
         "wall_time": wall,
         "units": {"critical_speed": "m/s", "tolerance": "m/s"},
@@ -487,7 +499,7 @@ def _cmd_sweep(args) -> int:
 
     def stability(V):
         weak = least_damped(linearise(vehicle_at(params, V)).modes())
-        return {"least_damping_ratio": weak.damping_ratio, "least_damped_mode": weak.label}
+        return {LEAST_DAMPING_RATIO: weak.damping_ratio, LEAST_DAMPED_MODE: weak.label}
 
     rows = []
     for V in speeds:
@@ -499,24 +511,16 @@ def _cmd_sweep(args) -> int:
             if args.method == "frequency":
                 # the frequency run linearises the vehicle and reports its stability
                 s = frequency_run(cfg, psd=False)
-                row.update(
-                    least_damping_ratio=s["least_damping_ratio"],
-                    least_damped_mode=s["least_damped_mode"],
-                )
+                row.update({k: s[k] for k in (LEAST_DAMPING_RATIO, LEAST_DAMPED_MODE)})
             else:
                 row.update(stability(V))
                 s = simulate(cfg).summary()
-            row.update(
-                rms_lateral_accel=s["rms_lateral_accel"],
-                tgamma_mean=s["tgamma_mean"],
-                stable=True,
-            )
+            row.update({k: s[k] for k in (RMS_LATERAL_ACCEL, TGAMMA_MEAN)}, stable=True)
         except SimulationError as exc:
-            if "least_damping_ratio" not in row:
+            if LEAST_DAMPING_RATIO not in row:
                 row.update(stability(V))
             row.update(
-                rms_lateral_accel=None,
-                tgamma_mean=None,
+                {RMS_LATERAL_ACCEL: None, TGAMMA_MEAN: None},
                 stable=False,
                 reason=str(exc).split(";")[0],
             )
@@ -527,8 +531,8 @@ def _cmd_sweep(args) -> int:
         "rows": rows,
         "units": {
             "speed": "m/s",
-            "rms_lateral_accel": "m/s^2",
-            "tgamma_mean": "N",
+            RMS_LATERAL_ACCEL: "m/s^2",
+            TGAMMA_MEAN: "N",
             "distance": "m",
         },
     }
@@ -540,14 +544,14 @@ def _cmd_sweep(args) -> int:
     for r in rows:
         if r["stable"]:
             print(
-                f"  {r['speed']:8.2f} {r['rms_lateral_accel']:12.5f} "
-                f"{r['tgamma_mean']:12.4f} {r['least_damping_ratio']:11.4f}  "
-                f"{r['least_damped_mode']}"
+                f"  {r['speed']:8.2f} {r[RMS_LATERAL_ACCEL]:12.5f} "
+                f"{r[TGAMMA_MEAN]:12.4f} {r[LEAST_DAMPING_RATIO]:11.4f}  "
+                f"{r[LEAST_DAMPED_MODE]}"
             )
         else:
             print(
                 f"  {r['speed']:8.2f} {'unstable':>12} {'':>12} "
-                f"{r['least_damping_ratio']:11.4f}  {r['least_damped_mode']}"
+                f"{r[LEAST_DAMPING_RATIO]:11.4f}  {r[LEAST_DAMPED_MODE]}"
             )
     return 0
 

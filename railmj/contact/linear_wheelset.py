@@ -35,6 +35,7 @@ import numpy as np
 
 from railmj.contact._checks import _finite, _positive, _scalar_out
 from railmj.contact.creep import CreepLaw, JohnsonVermeulen, LinearCreep
+from railmj.core.constants import FLANGE_CLEARANCE, FLANGE_STIFFNESS, MU
 from railmj.core.errors import ParameterError, check_positive
 
 __all__ = [
@@ -90,8 +91,8 @@ class LinearWheelset:
     rolling_radius: float
     normal_load: float
     law: str = "linear"
-    mu: float = 0.6
-    flange_clearance: float = 9.1e-3
+    mu: float = MU
+    flange_clearance: float = FLANGE_CLEARANCE
     flange_stiffness: float = 0.0
     _law: CreepLaw = field(default=None, repr=False)
 
@@ -177,7 +178,7 @@ class LinearWheelset:
         return max(lat, yaw)
 
 
-def flange_force(y, clearance: float = 9.1e-3, stiffness: float = 14.6e6):
+def flange_force(y, clearance: float = FLANGE_CLEARANCE, stiffness: float = FLANGE_STIFFNESS):
     """Dead-band flange contact spring on a wheelset's lateral displacement.
 
     ``F = -k0 (|y| - delta) sign(y)`` for ``|y| > delta``, else 0: the lateral force on

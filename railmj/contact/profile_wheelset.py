@@ -90,8 +90,9 @@ import numpy as np
 
 from railmj.contact.coefficients import hertz_coefficients, kalker_coefficients
 from railmj.contact.creep import polach_constants, polach_forces
-from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
+from railmj.core.constants import E_STEEL, G_STEEL, MU_ASSESSMENT, NU_STEEL
 from railmj.core.errors import ParameterError, SimulationError
+from railmj.sim.plan import NATIVE_PARAMETERS, PASSES, POINT_FIELDS, WALL_NEWTON
 
 __all__ = [
     "LAWS", "NATIVE_PARAMETERS", "PASSES", "POINT_FIELDS", "ProfileWheelset",
@@ -101,21 +102,9 @@ __all__ = [
 LAWS = ("linear", "johnson-vermeulen", "polach", "fastsim")
 """Creep laws of the profile contact (all but ``fastsim`` on the native path too)."""
 
-PASSES = 3
-"""Creep-force / normal-force passes after the creep-free normal-force solve."""
-
-NATIVE_PARAMETERS = (
-    "y0", "dy", "n", "r0", "V", "W0", "M0", "G", "scale", "mu", "law", "k_A", "k_S", "onset",
-    "k_rail",
-)  # fmt: skip
-"""The constants of a wheelset the native force code reads, in its order
-(:meth:`ProfileWheelset.native_parameters`; ``law`` is the index in :data:`LAWS`)."""
-
-POINT_FIELDS = ("r", "gamma", "p", "a1", "b1", "C11", "C22", "C23", "K")
-"""Tabulated per node, wheel and slot (tread, flange): rolling radius [m], contact
-angle [rad], lateral arm from the wheelset centre [m], Hertz semi-axes per unit load
-[m/N^(1/3)], Kalker's coefficients [-] and the Hertz normal stiffness ``K`` of
-``N = K delta^1.5`` [N/m^1.5]."""
+# What the native force code mirrors (its constants' order, the tabulated point fields,
+# the iteration counts) is defined once, with the C plan's layout, in railmj.sim.plan:
+# NATIVE_PARAMETERS, POINT_FIELDS, PASSES, WALL_NEWTON.
 
 SMOOTHING = 1e-4
 """Width (standard deviation) of the elastic smoothing of the rigid contact table over
@@ -123,10 +112,6 @@ the wheelset's lateral shift [m] (one table step: about the half-width of a trea
 contact patch divided by the tread's curvature ratio; it keeps Δr and the contact
 angles of smooth profiles unchanged to second order)."""
 _THETA_MIN = 10.0  # Hertz table's smallest angle [deg]
-
-
-WALL_NEWTON = 8
-"""Newton iterations of the flange force with the rail's lateral flexibility."""
 
 
 def flange_force(delta, K, sin_gamma, k_rail):
@@ -321,7 +306,7 @@ class ProfileWheelset:
     speed: float
     table: object = field(repr=False)
     law: str = "linear"
-    mu: float = 0.32
+    mu: float = MU_ASSESSMENT
     static_loads: tuple = (0.0, 0.0)
     creep_scale: float = 1.0
     k_A: float = 1.0

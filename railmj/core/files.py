@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from railmj.core.errors import DataFileNotFoundError, OutputError
+from railmj.core.keys import CONFIG, MANIFEST, OPTIMISE_FILES, RUN_FILES, SUMMARY, TIMESERIES
 from railmj.core.tables import to_toml
 
 __all__ = [
@@ -36,22 +37,6 @@ __all__ = [
     "save_run",
     "write_json",
 ]
-
-#: the files of a run's output folder (``railmj run --out``), time or frequency domain
-RUN_FILES = ("summary.json", "timeseries.npz", "config.toml")
-#: the files of an optimisation job's output folder (``railmj optimise --out``)
-OPTIMISE_FILES = (
-    "summary.json",
-    "history.csv",
-    "searches.csv",
-    "job.toml",
-    "checkpoint.jsonl",
-    "optimise.rrd",
-    "best_*.toml",
-)
-SUMMARY = "summary.json"
-#: the list of the files a job wrote into its folder (railmj's too, whatever their name)
-MANIFEST = ".railmj-outputs.json"
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
@@ -350,8 +335,8 @@ def save_run(result, out_dir: str | Path | OutputFolder) -> dict[str, Path]:
     try:
         files = folder.commit(
             {
-                "timeseries.npz": npz_writer(arrays),
-                "config.toml": toml_writer(result.config),
+                TIMESERIES: npz_writer(arrays),
+                CONFIG: toml_writer(result.config),
                 SUMMARY: json_writer(result.summary()),
             }
         )
@@ -359,8 +344,8 @@ def save_run(result, out_dir: str | Path | OutputFolder) -> dict[str, Path]:
         if mine:
             folder.close()
     return {
-        "timeseries": files["timeseries.npz"],
-        "config": files["config.toml"],
+        "timeseries": files[TIMESERIES],
+        "config": files[CONFIG],
         "summary": files[SUMMARY],
     }
 
@@ -371,8 +356,8 @@ def save_frequency_run(summary: Mapping, config: Mapping, out_dir) -> dict[str, 
     method has no time series)."""
     folder, mine = _open(out_dir)
     try:
-        files = folder.commit({"config.toml": toml_writer(config), SUMMARY: json_writer(summary)})
+        files = folder.commit({CONFIG: toml_writer(config), SUMMARY: json_writer(summary)})
     finally:
         if mine:
             folder.close()
-    return {"config": files["config.toml"], "summary": files[SUMMARY]}
+    return {"config": files[CONFIG], "summary": files[SUMMARY]}

@@ -14,13 +14,17 @@ __all__ = [
     "CONFIG",
     "HISTORY",
     "JOB",
+    "LEAST_DAMPED_MODE",
+    "LEAST_DAMPING_RATIO",
     "MANIFEST",
     "OPTIMISE_FILES",
     "PEAK_LATERAL_ACCEL",
     "RCF_DAMAGE_PER_WHEEL",
     "RECORDING",
     "RMS_LATERAL_ACCEL",
+    "RMS_LATERAL_ACCEL_PSD",
     "RMS_LATERAL_ACCEL_WD",
+    "RMS_LATERAL_ACCEL_WD_PSD",
     "RMS_VERTICAL_ACCEL",
     "RMS_VERTICAL_ACCEL_WB",
     "RUN_FILES",
@@ -50,6 +54,14 @@ TGAMMA_MEAN = "tgamma_mean"
 TGAMMA_PER_WHEEL = "tgamma_per_wheel"
 RCF_DAMAGE_PER_WHEEL = "rcf_damage_per_wheel"
 TRACK_SHIFT_FORCE_MAX = "track_shift_force_max"
+LEAST_DAMPING_RATIO = "least_damping_ratio"
+"""Least damping ratio of the linearised vehicle's modes [-] (<= 0: unstable)."""
+LEAST_DAMPED_MODE = "least_damped_mode"
+"""The label of the least damped mode."""
+RMS_LATERAL_ACCEL_PSD = "rms_lateral_accel_psd"
+"""Frequency-domain run: :data:`RMS_LATERAL_ACCEL` from the track's PSD [m/s²]."""
+RMS_LATERAL_ACCEL_WD_PSD = "rms_lateral_accel_wd_psd"
+"""Frequency-domain run: :data:`RMS_LATERAL_ACCEL_WD` from the track's PSD [m/s²]."""
 
 #: units of the run summary's keys (time- and frequency-domain runs alike)
 SUMMARY_UNITS = {

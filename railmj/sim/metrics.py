@@ -15,28 +15,20 @@ from typing import Any
 import numpy as np
 
 from railmj.contact.damage import rcf_damage
+from railmj.core.keys import (
+    PEAK_LATERAL_ACCEL,
+    RCF_DAMAGE_PER_WHEEL,
+    RMS_LATERAL_ACCEL,
+    RMS_LATERAL_ACCEL_WD,
+    RMS_VERTICAL_ACCEL,
+    RMS_VERTICAL_ACCEL_WB,
+    SUMMARY_UNITS,
+    TGAMMA_MEAN,
+    TGAMMA_PER_WHEEL,
+    TRACK_SHIFT_FORCE_MAX,
+)
 
 __all__ = ["SUMMARY_UNITS", "en12299", "summarise", "weighted_rms"]
-
-#: units of the run summary's keys (time- and frequency-domain runs alike)
-SUMMARY_UNITS = {
-    "rms_lateral_accel": "m/s^2 (body-fixed accelerometer, mean over the ride points)",
-    "rms_lateral_accel_wd": "m/s^2 (EN 12299 Wd-weighted)",
-    "rms_vertical_accel": "m/s^2",
-    "rms_vertical_accel_wb": "m/s^2 (EN 12299 Wb-weighted)",
-    "peak_lateral_accel": "m/s^2",
-    "points": "m/s^2",
-    "tgamma": "N",
-    "rcf_damage": "- (per axle passage)",
-    "Y": "N (wheel on rail, positive left)",
-    "Q": "N",
-    "Y/Q": "- (towards the flange)",
-    "sumY": "N (track-shift force per wheelset)",
-    "speed": "m/s",
-    "duration": "s",
-    "wall_time": "s",
-    "timestep": "s",
-}
 
 # EN 12299 / ISO 2631 weightings (f in Hz): band limits, transition, upward step
 _WEIGHTINGS = {
@@ -129,18 +121,18 @@ def summarise(
     tgv = np.array(list(tg_mean.values()))
     out: dict[str, Any] = {
         "vehicle": vehicle.kind,
-        "rms_lateral_accel": float(np.mean([pts[p]["rms_a_y"] for p in ride])),
-        "rms_lateral_accel_wd": float(np.mean([pts[p]["rms_a_y_wd"] for p in ride])),
-        "rms_vertical_accel": float(np.mean([pts[p]["rms_a_z"] for p in ride])),
-        "rms_vertical_accel_wb": float(np.mean([pts[p]["rms_a_z_wb"] for p in ride])),
-        "peak_lateral_accel": float(max(pts[p]["peak_a_y"] for p in ride)),
+        RMS_LATERAL_ACCEL: float(np.mean([pts[p]["rms_a_y"] for p in ride])),
+        RMS_LATERAL_ACCEL_WD: float(np.mean([pts[p]["rms_a_y_wd"] for p in ride])),
+        RMS_VERTICAL_ACCEL: float(np.mean([pts[p]["rms_a_z"] for p in ride])),
+        RMS_VERTICAL_ACCEL_WB: float(np.mean([pts[p]["rms_a_z_wb"] for p in ride])),
+        PEAK_LATERAL_ACCEL: float(max(pts[p]["peak_a_y"] for p in ride)),
         "ride_points": ride,
         "points": pts,
-        "tgamma_mean": float(tgv.mean()),
-        "tgamma_per_wheel": tg_mean,
-        "rcf_damage_per_wheel": rcf,
+        TGAMMA_MEAN: float(tgv.mean()),
+        TGAMMA_PER_WHEEL: tg_mean,
+        RCF_DAMAGE_PER_WHEEL: rcf,
         "wheels": wheels,
-        "track_shift_force_max": sumY,
+        TRACK_SHIFT_FORCE_MAX: sumY,
         **dict(info),
         "suspension": {s: t["layout"] for s, t in vehicle.params["suspension"].items()},
         "units": SUMMARY_UNITS,

@@ -12,7 +12,7 @@ from __future__ import annotations
 import mujoco
 
 from railmj.contact.linear_wheelset import LinearWheelset
-from railmj.core.constants import FLYWHEEL_RADIUS
+from railmj.core.constants import FLANGE_CLEARANCE, FLYWHEEL_RADIUS, MU_ASSESSMENT, MU_MAX
 from railmj.core.schema import Choice, Names, Num, Table, Text
 from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, profile_contact_schema
 
@@ -83,8 +83,8 @@ class FourAxleVehicle(Vehicle):
             "f23": Num("N m", lo=0.0),
             "creep": Choice(("full", "half"), default="full"),
             "law": Choice(("linear", "johnson-vermeulen"), default="linear"),
-            "mu": Num("-", lo=0.0, hi=1.5, lo_open=True, default=0.32),
-            "flange_clearance": _pos("m", default=9.1e-3),
+            "mu": Num("-", lo=0.0, hi=MU_MAX, lo_open=True, default=MU_ASSESSMENT),
+            "flange_clearance": _pos("m", default=FLANGE_CLEARANCE),
             "flange_stiffness": Num("N/m", lo=0.0, default=0.0),
         },
         "bump_stop": {"clearance": _pos("m"), "stiffness": Num("N/m", lo=0.0)},

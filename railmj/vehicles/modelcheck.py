@@ -14,6 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from railmj.core.constants import GRAVITY
 from railmj.core.errors import ModelError, ResourceError, install_mujoco_warnings
 from railmj.core.schema import Num
 
@@ -34,7 +35,6 @@ MAX_CHECK_STEPS = 10_000_000
 #: random force on a body, as a fraction of its weight (standard deviation per axis);
 #: the torque is that force at the body's radius of gyration
 FORCE_NOISE = 0.1
-GRAVITY = 9.81
 
 
 def load_model(path: str | Path) -> mujoco.MjModel:

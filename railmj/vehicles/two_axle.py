@@ -14,7 +14,7 @@ import mujoco
 
 from railmj.contact.coefficients import seed_creep_coefficients
 from railmj.contact.linear_wheelset import LinearWheelset
-from railmj.core.constants import FLYWHEEL_RADIUS, MU
+from railmj.core.constants import FLANGE_CLEARANCE, FLYWHEEL_RADIUS, MU, MU_MAX
 from railmj.core.schema import Choice, Names, Num, Table, Text
 from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, profile_contact_schema
 
@@ -65,8 +65,8 @@ class TwoAxleVehicle(Vehicle):
             "C23": _pos("-"),
             "creep": Choice(("full", "half"), default="full"),
             "law": Choice(("linear", "johnson-vermeulen"), default="linear"),
-            "mu": Num("-", lo=0.0, hi=1.5, lo_open=True, default=MU),
-            "flange_clearance": _pos("m", default=9.1e-3),
+            "mu": Num("-", lo=0.0, hi=MU_MAX, lo_open=True, default=MU),
+            "flange_clearance": _pos("m", default=FLANGE_CLEARANCE),
             "flange_stiffness": Num("N/m", lo=0.0, default=0.0),
         },
         "suspension": Table(),
