@@ -42,8 +42,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
-import tempfile
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import NamedTuple
@@ -53,6 +51,7 @@ from scipy.optimize import brentq
 
 from railmj.contact.profiles import Profile
 from railmj.core.errors import ConfigError, ParameterError, check_finite
+from railmj.core.files import atomic_write
 
 __all__ = [
     "GeometryParameters",
@@ -1051,15 +1050,13 @@ def contact_table(
     _TABLE_CACHE[key] = table
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
-        os.close(fd)
-        try:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **table._arrays())
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+        arrays = table._arrays()
+
+        def write(tmp: Path) -> None:
+            with tmp.open("wb") as fh:
+                np.savez(fh, **arrays)
+
+        atomic_write(path, write)
     return table
 
 

@@ -15,14 +15,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 from railmj.core.errors import ConfigError, ParameterError
+from railmj.core.files import atomic_write
 
 # The geometry and profile modules (SciPy's optimisers and splines) are imported by the
 # functions that use them, so registering the command costs a CLI nothing.
@@ -326,15 +325,7 @@ def plot_contact_geometry(report: dict, path) -> Path:
     a.set(xlabel="amplitude [mm]", ylabel="λe [-]", title="equivalent conicity")
     a.legend()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png.tmp")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, format="png", dpi=110)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
 
 
 # ---------------------------------------------------------------------------------------

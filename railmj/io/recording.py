@@ -33,9 +33,7 @@ from __future__ import annotations
 import json
 import os
 import re
-import uuid
 from collections.abc import Callable, Mapping, Sequence
-from contextlib import suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -45,6 +43,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from railmj.core.errors import DataFileNotFoundError, ParameterError
+from railmj.core.files import atomic_write
 
 __all__ = [
     "TIME_TIMELINE",
@@ -618,32 +617,28 @@ def write_recording(
         raise DataFileNotFoundError(f"directory of the recording path {str(path)!r} does not exist")
     info = _info_markdown(meta, parts)
     blueprint = build_blueprint(parts, info=bool(info))
-    # A fresh name (not mkstemp) so rerun creates the file with the user's umask.
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    rec = rr.RecordingStream(application_id)
-    try:
-        with rec:  # on exit: flush and finalise the file sink (footer written)
-            rec.save(tmp)
-            # Active, not only default: the viewer keeps one blueprint per application
-            # id, and a run and a study need different layouts.
-            rec.send_blueprint(blueprint, make_active=True, make_default=True)
-            for part in parts:
-                part.log(rec)
-            if info:
-                rec.log(
-                    _INFO_ENTITY,
-                    rr.TextDocument(info, media_type=rr.MediaType.MARKDOWN),
-                    static=True,
-                    strict=True,
-                )
-        rec.disconnect()
-        os.replace(tmp, path)
-    except BaseException:
-        rec.disconnect()
-        with suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    return path
+
+    def write(tmp: Path) -> None:
+        rec = rr.RecordingStream(application_id)
+        try:
+            with rec:  # on exit: flush and finalise the file sink (footer written)
+                rec.save(tmp)
+                # Active, not only default: the viewer keeps one blueprint per application
+                # id, and a run and a study need different layouts.
+                rec.send_blueprint(blueprint, make_active=True, make_default=True)
+                for part in parts:
+                    part.log(rec)
+                if info:
+                    rec.log(
+                        _INFO_ENTITY,
+                        rr.TextDocument(info, media_type=rr.MediaType.MARKDOWN),
+                        static=True,
+                        strict=True,
+                    )
+        finally:
+            rec.disconnect()
+
+    return atomic_write(path, write)
 
 
 def write_run_recording(
