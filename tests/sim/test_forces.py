@@ -17,28 +17,20 @@ from railmj.sim.plan import WS_TAB
 from railmj.sim.runconfig import resolve_config
 from railmj.track.table import TrackTable
 from railmj.vehicles import build_vehicle
+from tests.reference import two_axle as ref
 
 V = 31.0
-#: docs/two_axle.md, table of parameters
-E, NU, N, R0, HALF = 2.0e11, 0.3, 7.971e4, 0.45, 0.7
-C11, C22, C23 = 1.65, 1.43, 0.579
-LAM, LAM0, AC = 0.2, 0.05, 50.7
 
 
-def _doc_coefficients(scale=1.0):
-    ab = (1.5 * (1 - NU**2) * N * R0 / E) ** (2.0 / 3.0)
-    return scale * E * C11 * ab, scale * E * C22 * ab, scale * E * C23 * ab**1.5
-
-
-def _doc_forces(y, psi, ydot, psidot, ya=0.0, kappa=0.0, scale=1.0):
-    """docs/two_axle.md: lateral force and yaw moment of a wheelset."""
-    f11, f22, f23 = _doc_coefficients(scale)
-    eps = AC * (LAM - LAM0)
-    e = HALF
+def _doc_forces(y, psi, ydot, psidot, ya=0.0, kappa=0.0, half=False):
+    """docs/two_axle.md: lateral force and yaw moment of a wheelset, with the
+    coefficients of the independent reference model (tests/reference/two_axle.py)."""
+    p = ref.vehicle_parameters(half_creep=half)
+    f11, f22, e, r0 = p["f11"], p["f22"], p["lwy"], p["r0"]
     yr = y - ya
-    lat = -(2 * f22 / V) * ydot + 2 * f22 * psi - (2 * eps / e) * (N - f23 / R0) * yr
-    yaw = -(2 * f11 * e**2 / V) * psidot - (2 * f11 * LAM * e / R0) * yr - 2 * f11 * e**2 * kappa
-    return lat, yaw
+    lat = -(2 * f22 / V) * ydot + 2 * f22 * psi - p["Kg"] * yr
+    yaw = -(2 * f11 * e**2 / V) * psidot - (2 * f11 * p["lam"] * e / r0) * yr
+    return lat, yaw - 2 * f11 * e**2 * kappa
 
 
 def _vehicle(**contact):
@@ -50,11 +42,12 @@ PATHS = ["python", "numpy", pytest.param("native", marks=pytest.mark.native)]
 
 
 def test_documented_coefficients():
-    """The table values quoted in docs/two_axle.md follow from its formulas."""
-    f11, f22, f23 = _doc_coefficients()
-    assert f11 == pytest.approx(1.291e7, rel=1e-3)
-    assert f22 == pytest.approx(1.119e7, rel=1e-3)
-    assert f23 == pytest.approx(2.835e4, rel=1e-3)
+    """The values quoted in docs/two_axle.md follow from its formulas."""
+    p = ref.vehicle_parameters()
+    assert p["f11"] == pytest.approx(1.291e7, rel=1e-3)
+    assert p["f22"] == pytest.approx(1.119e7, rel=1e-3)
+    assert p["f23"] == pytest.approx(2.835e4, rel=1e-3)
+    assert ref.vehicle_parameters(half_creep=True)["f22"] == pytest.approx(p["f22"] / 2)
 
 
 def _state(veh, rng):
@@ -100,10 +93,9 @@ def test_wheelset_forces_equal_the_documented_formulas(path, creep):
     assert ft.linear
     d = _state(veh, np.random.default_rng(7))
     f = _applied(veh, ft, d, path)
-    scale = 0.5 if creep == "half" else 1.0
     loaded = set()
     for y, psi, ydot, psidot, dy, dp in _wheelset_coords(veh, d):
-        lat, yaw = _doc_forces(y, psi, ydot, psidot, scale=scale)
+        lat, yaw = _doc_forces(y, psi, ydot, psidot, half=creep == "half")
         assert f[dy] == pytest.approx(lat, rel=1e-9, abs=1e-6)
         assert f[dp] == pytest.approx(yaw, rel=1e-9, abs=1e-6)
         assert abs(lat) > 1e2 and abs(yaw) > 1e2  # the state is not at rest
@@ -216,8 +208,8 @@ def test_force_tables_hold_the_track_columns_of_each_wheelset():
         np.testing.assert_array_equal(cols[:, i, 3], tab.hd[:, b])
         np.testing.assert_array_equal(cols[:, i, 4], tab.ya[:, i])
         np.testing.assert_array_equal(cols[:, i, 5], tab.curv[:, b])
-    f11, f22, f23 = _doc_coefficients()
-    eps = AC * (LAM - LAM0)
+    p = ref.vehicle_parameters()
     for row in ft.ws_par:
-        want = [HALF, R0, LAM, V, f11, f22, f23, eps, 2 * eps * N / HALF]
+        want = [p["lwy"], p["r0"], p["lam"], V, p["f11"], p["f22"], p["f23"], p["eps"],
+                2 * p["eps"] * p["N"] / p["lwy"]]  # fmt: skip
         np.testing.assert_allclose(row, want, rtol=1e-12)
