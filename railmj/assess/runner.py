@@ -1,0 +1,136 @@
+"""Runs the cases of one assessment (:class:`Runner`): the time-domain runs, the
+linear stability, and the rows, arrays and reasons they collect."""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable, Iterable, Mapping
+
+import numpy as np
+
+from railmj.assess.checks import check_row
+from railmj.assess.names import STABILITY_SWEEP_SPEED, STABILITY_SWEEP_ZETA
+from railmj.assess.plan import Plan
+from railmj.assess.settings import FULL, QUICK
+from railmj.core.errors import SimulationError
+
+
+class Runner:
+    """Runs the cases of one assessment and collects rows, arrays and reasons."""
+
+    def __init__(self, plan: Plan, quick: bool, log: Callable[[str], None]):
+        self.plan = plan
+        self.quick = quick
+        self.log = log
+        self.opt = QUICK if quick else {**FULL, "distance": None, "settle_distance": None}
+        self.checks: list[dict] = []
+        self.arrays: dict[str, np.ndarray] = {}
+        self.unstable: list[dict] = []
+        self.runs: list[dict] = []
+        self.v_crit: float | None = None
+
+    # -- runs
+    def config(self, track: Mapping, speed: float, duration: float, settle: float, window=None):
+        cfg = copy.deepcopy(self.plan.run_config)
+        cfg["track"] = copy.deepcopy(dict(track))
+        cfg["simulation"].update(
+            speed=float(speed),
+            duration=float(duration),
+            settle=float(settle),
+            metrics_window=list(window) if window else [],
+            start="auto",
+        )
+        return cfg
+
+    def run(self, what: str, cfg: Mapping, speed: float):
+        """A time-domain run, or None (recorded as unstable) if the vehicle is above its
+        linear critical speed or the run stops (divergence, wheel lift, flange climb)."""
+        from railmj.sim.simulate import simulate
+
+        if self.v_crit is not None and speed >= self.v_crit:
+            reason = (
+                f"{speed:g} m/s is above the linear critical speed {self.v_crit:.2f} m/s: not run"
+            )
+            self.runs.append({"case": what, "speed": speed, "status": "unstable", "reason": reason})
+            return None, reason
+        t0 = time.perf_counter()
+        try:
+            r = simulate(cfg)
+        except SimulationError as exc:
+            reason = str(exc).split("; no result", 1)[0]
+            self.unstable.append({"what": f"{what} at {speed:g} m/s", "reason": reason})
+            self.runs.append({"case": what, "speed": speed, "status": "stopped", "reason": reason})
+            self.log(f"  {what} at {speed:g} m/s: stopped: {reason}")
+            return None, reason
+        wall = time.perf_counter() - t0
+        self.runs.append(
+            {
+                "case": what,
+                "speed": speed,
+                "status": "ok",
+                "wall_time": wall,
+                "steps": int(r.steps),
+                "timestep": float(r.timestep),
+            }
+        )
+        self.log(f"  {what} at {speed:g} m/s: {r.steps} steps, {wall:.1f} s")
+        return r, None
+
+    def unstable_checks(self, group: str, names: Iterable[tuple[str, str]], reason: str, **kw):
+        for name, unit in names:
+            self.checks.append(
+                check_row(group, name, None, unit, status="unstable", reason=reason, **kw)
+            )
+
+    # -- stability (linear)
+    def linear_stability(self, vmax: float) -> dict:
+        from railmj.analysis.linear import critical_speed
+
+        st = self.plan.settings["stability"]
+        hi = st["critical_speed_max"]
+        hi = 3.0 * vmax if hi == "auto" else float(hi)
+        lo = 1.0
+        t0 = time.perf_counter()
+        cs = critical_speed(self.plan.params, lo, hi, self.opt["critical_speed_step"], 0.05)
+        self.v_crit = cs.speed
+        out = {
+            "critical_speed": cs.speed,
+            "tolerance": cs.tolerance,
+            "range": [lo, hi],
+            "mode": cs.mode.label if cs.mode else None,
+            "mode_frequency": float(cs.mode.frequency) if cs.mode else None,
+            "sweep": [{"speed": v, "least_damping_ratio": z} for v, z in cs.sweep],
+            "wall_time": time.perf_counter() - t0,
+            "units": {"critical_speed": "m/s", "tolerance": "m/s", "mode_frequency": "Hz"},
+        }
+        self.arrays[STABILITY_SWEEP_SPEED] = np.array([v for v, _ in cs.sweep])
+        self.arrays[STABILITY_SWEEP_ZETA] = np.array([z for _, z in cs.sweep])
+        if cs.speed is not None and cs.speed < vmax:
+            self.unstable.append(
+                {
+                    "what": "linear critical speed",
+                    "reason": f"{cs.speed:.2f} m/s ({cs.mode.label}, {cs.mode.frequency:.2f} "
+                    f"Hz) is below the highest sweep speed {vmax:g} m/s",
+                }
+            )
+        shown = cs.speed if cs.speed is not None else None
+        self.checks.append(
+            check_row(
+                "stability",
+                "linear critical speed",
+                shown,
+                "m/s",
+                vmax,
+                bound="min",
+                where=(
+                    f"stable up to {hi:g} m/s (searched)"
+                    if cs.speed is None
+                    else f"mode {cs.mode.label}, {cs.mode.frequency:.2f} Hz"
+                ),
+                **({"value_text": f"> {hi:g}"} if cs.speed is None else {}),
+            )
+        )
+        if cs.speed is None:  # stable over the searched range: the bound passes
+            self.checks[-1].update(passed=True, ratio=vmax / hi, status="ok")
+        return out

@@ -1,0 +1,219 @@
+"""The ``[assess]`` table: its schema and defaults, the quick variant, the parts of an
+assessment, the acceptance line (from the config, the command line or a CSV file) and
+the settings checked from them."""
+
+from __future__ import annotations
+
+import copy
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from railmj.assess import acceptance as acc
+from railmj.core.errors import ConfigError, ParameterError
+
+#: the parts of an assessment (``--only``)
+PARTS = ("ride", "peaks", "curve", "kink", "stability", "friendliness")
+
+#: ride sweep speeds [m/s]: 20 to 100 mph in steps of 10 mph (rounded to 0.1 m/s),
+#: with 33.5 m/s (the four-axle vehicle's top speed) and 40 m/s in place of 40.2
+DEFAULT_SPEEDS = [8.9, 13.4, 17.9, 22.4, 26.8, 31.3, 33.5, 35.8, 40.0, 44.7]
+#: speeds of the spectrograms [m/s] (added to the sweep)
+SPECTROGRAM_SPEEDS = (33.5, 40.0)
+
+#: straight track ahead of the front wheelset at the start of a curve case [m]: every
+#: wheelset starts on straight track, at rest, and the front one enters the transition
+#: within the first second, the part of the run whose accelerations the time-step
+#: check compares (:func:`railmj.sim.simulate.choose_timestep`; on a quiet straight it
+#: would compare rounding noise)
+LEAD_IN = 2.0
+
+#: the quick variant (``--quick``): what is shortened, and to what
+QUICK = {
+    "distance": 200.0,  # m of track assessed per ride run (full: assess.distance)
+    "settle_distance": 50.0,  # m before it
+    "settle_time": 2.0,  # s, at least
+    "psd_segment": 4.0,  # s
+    "spectrogram_segment": 1.0,  # s
+    "curve_steady": 40.0,  # m of steady curve in the curve-transition case
+    "friendliness_decay": 1.5,  # s after the rear wheelset enters the steady curve
+    "friendliness_window": 2.0,  # s of steady curving averaged
+    "critical_speed_step": 4.0,  # m/s
+    "kink_into_curve": 110.0,  # m of steady curve before the kink, at most
+    "friendliness_radii": "the first and the last",
+}
+FULL = {
+    "settle_time": 5.0,
+    "psd_segment": 10.0,
+    "spectrogram_segment": 2.0,
+    "friendliness_decay": 3.0,
+    "friendliness_window": 5.0,
+    "critical_speed_step": 2.0,
+}
+
+
+def _schema() -> dict:
+    from railmj.core.schema import Choice, Num, NumList
+
+    speed = Num("m/s", lo=0.5, hi=200.0)
+    radius = Num("m", lo=50.0, hi=1e5)
+    cant = Num("m", lo=0.0, hi=0.2)
+    return {
+        "speeds": NumList(speed, default=list(DEFAULT_SPEEDS), min_length=1, max_length=50),
+        "distance": Num("m", default=1000.0, lo=150.0, hi=1e5),
+        "settle_distance": Num("m", default=100.0, lo=0.0, hi=1e4),
+        "ride": {"method": Choice(("time",), default="time")},
+        "peak_counting": {
+            "levels": NumList(
+                Num("g", lo=0.0, hi=2.0),
+                default=[round(0.01 * k, 2) for k in range(1, 16)],
+                min_length=1,
+                max_length=200,
+            ),
+            "hysteresis": Num("g", default=0.005, lo=0.0, hi=0.5),
+            "lowpass": Num("Hz", default=10.0, lo=0.0, hi=200.0),
+            "speed": Num("m/s", default="auto", auto=True, lo=0.5, hi=200.0),
+        },
+        "curve": {
+            "radius": Num("m", default=200.0, lo=50.0, hi=1e5),
+            "cant_height": Num("m", default=0.100, lo=0.0, hi=0.2),
+            "speed": Num("m/s", default=18.0, lo=0.5, hi=200.0),
+            "transition": Num("m", default=40.0, lo=1.0, hi=1e4),
+            "steady": Num("m", default=100.0, lo=10.0, hi=1e4),
+            "yq_limit": Num("-", default="auto", auto=True, lo=0.1, hi=5.0),
+        },
+        "kink": {
+            "radius": Num("m", default=600.0, lo=50.0, hi=1e5),
+            "cant_height": Num("m", default=0.128, lo=0.0, hi=0.2),
+            "speed": Num("m/s", default=33.5, lo=0.5, hi=200.0),
+            "amplitude": Num("m", default=0.0117, lo=0.0, lo_open=True, hi=0.05),
+            "length": Num("m", default=6.0, lo=0.5, hi=100.0),
+            "start": Num("m", default=300.0, lo=150.0, hi=1e4),
+            "yq_limit": Num("-", default=0.8, lo=0.1, hi=5.0),
+        },
+        "stability": {
+            "half_width": Num("Hz", default=2.0, lo=0.1, hi=10.0),
+            "critical_speed_max": Num("m/s", default="auto", auto=True, lo=1.0, hi=500.0),
+        },
+        "friendliness": {
+            "radii": NumList(radius, default=[300.0, 600.0, 1000.0, 2000.0], min_length=1),
+            "cant_heights": NumList(cant, default=[0.150, 0.150, 0.150, 0.085], min_length=1),
+            "speeds": NumList(speed, default=[17.9, 26.8, 31.3, 33.5], min_length=1),
+        },
+    }
+
+
+#: the ``[assess]`` table of a config (checked by :func:`railmj.core.schema.validate`;
+#: ``peak_counting.line`` by :func:`railmj.assess.acceptance.validate_acceptance_line`)
+ASSESS_SCHEMA = None  # built on first use (railmj.core.schema is imported lazily)
+
+
+def assess_schema() -> dict:
+    global ASSESS_SCHEMA
+    if ASSESS_SCHEMA is None:
+        ASSESS_SCHEMA = _schema()
+    return ASSESS_SCHEMA
+
+
+# --------------------------------------------------------------------- acceptance line
+
+
+def _line_error(where: str, exc: Exception, rows: Sequence[int] | None = None) -> ParameterError:
+    msg = str(exc)
+    if rows is not None:
+        msg = re.sub(r"pair (\d+)", lambda m: f"pair {m[1]} (line {rows[int(m[1])]})", msg)
+    return ParameterError(f"{where}: {msg}")
+
+
+def check_acceptance_line(line: Any, where: str) -> list[tuple[float, float]]:
+    """``line`` ``[[level_g, max_percent], ...]`` checked (levels rising, allowed
+    percentages not rising), else :class:`ParameterError` starting with ``where``."""
+    try:
+        return acc.validate_acceptance_line(line)
+    except ParameterError as exc:
+        raise _line_error(where, exc) from None
+
+
+def read_acceptance_line(path: str | Path) -> list[tuple[float, float]]:
+    """An acceptance line from a CSV file: one ``level_g,max_percent`` pair per line
+    (levels in g, allowed percentages of peaks above the level in %), an optional
+    header line, ``#`` comments. Checked as :func:`check_acceptance_line`; errors name
+    the file and the line."""
+    from railmj.core.paths import input_file
+
+    p = input_file(path, "--acceptance-line")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"--acceptance-line {str(p)!r} is not UTF-8 text: {exc}") from None
+    where = f"--acceptance-line {str(p)!r}"
+    pairs, rows = [], []
+    for no, raw in enumerate(text.splitlines(), 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        cells = [c.strip() for c in line.split(",")]
+        try:
+            vals = [float(c) for c in cells]
+        except ValueError:
+            if not pairs and not rows and re.search("[A-Za-z]", line):  # a header line
+                rows.append(0)
+                continue
+            raise ParameterError(
+                f"{where} line {no}: expected two numbers level_g,max_percent [g, %], got {raw!r}"
+            ) from None
+        if len(vals) != 2:
+            raise ParameterError(
+                f"{where} line {no}: expected two numbers level_g,max_percent [g, %], got {raw!r}"
+            )
+        pairs.append(vals)
+        rows.append(no)
+    rows = [r for r in rows if r]
+    if not pairs:
+        raise ParameterError(f"{where}: no (level_g, max_percent) pair in the file")
+    try:
+        return acc.validate_acceptance_line(pairs)
+    except ParameterError as exc:
+        raise _line_error(where, exc, rows) from None
+
+
+def merge_settings(raw: dict, line: Sequence | None, line_source: str | None) -> dict:
+    from railmj.core.schema import validate
+
+    table = raw.get("assess", {})
+    if not isinstance(table, Mapping):
+        raise ConfigError(f"assess must be a table, got {table!r}")
+    table = copy.deepcopy(dict(table))
+    pk = table.get("peak_counting", {})
+    if not isinstance(pk, Mapping):
+        raise ConfigError(f"assess.peak_counting must be a table, got {pk!r}")
+    pk = dict(pk)
+    cfg_line = pk.pop("line", None)
+    table["peak_counting"] = pk
+    settings = validate(table, assess_schema(), "assess.")
+    if cfg_line is not None:
+        settings["peak_counting"]["line"] = check_acceptance_line(
+            cfg_line, "assess.peak_counting.line"
+        )
+        settings["peak_counting"]["line_source"] = "assess.peak_counting.line"
+    if line is not None:  # the command line wins
+        settings["peak_counting"]["line"] = [tuple(p) for p in line]
+        settings["peak_counting"]["line_source"] = line_source or "--acceptance-line"
+    settings["peak_counting"].setdefault("line", None)
+    settings["peak_counting"].setdefault("line_source", None)
+    fr = settings["friendliness"]
+    n = {len(fr["radii"]), len(fr["cant_heights"]), len(fr["speeds"])}
+    if len(n) != 1:
+        raise ConfigError(
+            "assess.friendliness.radii [m], cant_heights [m] and speeds [m/s] must have "
+            f"the same length, got {len(fr['radii'])}, {len(fr['cant_heights'])} and "
+            f"{len(fr['speeds'])} values"
+        )
+    return settings
+
+
+def kink_steady_start(span: float) -> float:
+    """Where the kink case's steady curve starts [m]: :data:`LEAD_IN` of straight ahead
+    of the front wheelset at the start, then a 60 m transition."""
+    return span + LEAD_IN + 60.0
