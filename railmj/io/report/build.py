@@ -1,0 +1,73 @@
+"""``railmj report DIR``: the page of a study or assessment folder written with its
+figures (:func:`build_report`)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from railmj.assess.names import ASSESSMENT
+from railmj.core.errors import ConfigError, DataFileNotFoundError
+from railmj.io.report.assessment import assessment_page
+from railmj.io.report.page import load_matplotlib
+from railmj.io.report.study import study_page
+
+
+def _load_json(path: Path, what: str) -> dict:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ConfigError(f"{what} {str(path)!r} is not readable JSON: {exc}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{what} {str(path)!r} must hold a JSON object")
+    return data
+
+
+def build_report(folder: str | Path, out: str | Path | None = None) -> dict:
+    """Write the HTML report of a study or assessment folder (see the module
+    docstring): ``out`` (default ``folder/report.html``) and its figures beside it as
+    ``<stem>_<figure>.png``. Returns ``{"html": path, "figures": [paths], "kind":
+    "study" | "assessment"}``."""
+    from railmj.core.files import atomic_write
+    from railmj.core.paths import output_file
+
+    d = Path(folder)
+    if not d.is_dir():
+        raise DataFileNotFoundError(
+            f"report folder {str(d)!r} "
+            + ("is a file, not a folder" if d.exists() else "does not exist")
+        )
+    target = output_file(Path(out) if out else d / "report.html", "--out", make_parents=True)
+    if (d / ASSESSMENT).is_file():
+        kind = "assessment"
+        data = _load_json(d / ASSESSMENT, "assessment")
+    elif (d / "summary.json").is_file():
+        data = _load_json(d / "summary.json", "study summary")
+        if "searches" not in data:
+            raise ConfigError(
+                f"{str(d / 'summary.json')!r} is not the summary of a railmj optimise study "
+                "(it has no 'searches'); railmj report reads optimise and assess output folders"
+            )
+        kind = "study"
+    else:
+        raise DataFileNotFoundError(
+            f"report folder {str(d)!r} holds neither assessment.json (railmj assess --out) "
+            "nor summary.json (railmj optimise --out)"
+        )
+    _, Figure = load_matplotlib()
+    if not target.parent.is_dir():
+        try:
+            target.parent.mkdir(parents=True)
+        except OSError as exc:
+            from railmj.core.errors import OutputError
+
+            raise OutputError(f"--out {str(target)!r}: {exc.strerror or exc}") from None
+    page = study_page(d, data, Figure) if kind == "study" else assessment_page(d, data, Figure)
+    figures = []
+    for name, png in page.figures:
+        p = target.with_name(f"{target.stem}_{name}.png")
+        atomic_write(p, lambda q, b=png: q.write_bytes(b))
+        figures.append(p)
+    text = page.html()
+    atomic_write(target, lambda q: q.write_text(text, encoding="utf-8"))
+    return {"html": target, "figures": figures, "kind": kind}

@@ -1,0 +1,279 @@
+"""A study's page (``railmj optimise --out``): the ranking of its searches, their stop
+reasons, the convergence, the best designs' parameters, every other table of the summary
+and the figures of a sweep."""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from railmj.io.report.page import (
+    Page,
+    cell,
+    esc,
+    flatten,
+    new_fig,
+    num,
+    plain,
+    records_table,
+    safe_name,
+)
+
+
+def _read_history(path: Path) -> list[dict]:
+    if not path.is_file():
+        return []
+    with path.open(newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def _float(v: Any) -> float | None:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _stop_text(stop: Any) -> str:
+    if isinstance(stop, Mapping):
+        return ", ".join(f"{k} = {plain(v)}" for k, v in stop.items()) or "–"
+    return str(stop)
+
+
+def study_page(folder: Path, summary: Mapping, Figure) -> Page:
+    page = Page(f"railmj study: {summary.get('job', folder.name)}")
+    units = summary.get("units", {})
+    ounit = units.get("objective", "")
+    page.p(
+        f"Folder <code>{esc(folder)}</code>; method <b>{esc(summary.get('method'))}</b>, "
+        f"objective <b>{esc(summary.get('objective'))}</b> [{esc(ounit)}], "
+        f"{num(summary.get('wall_time'), 's')} of computing."
+    )
+    searches = list(summary.get("searches", []))
+    ranked = sorted(searches, key=lambda r: (r.get("rank") is None, r.get("rank") or 0))
+    page.h("Ranking")
+    rows = []
+    for r in ranked:
+        rows.append(
+            [
+                num(r.get("rank")),
+                esc(r.get("search")),
+                num(r.get("objective"), ounit) if r.get("feasible") else "infeasible",
+                num(r.get("rms"), "m/s²"),
+                num(
+                    None
+                    if r.get("improvement_over_first_search") is None
+                    else 100.0 * r["improvement_over_first_search"],
+                    "%",
+                ),
+                num(r.get("evaluations")),
+                num(r.get("generations")),
+                esc(_stop_text(r.get("stop"))),
+                esc(r.get("collapsed_layout", "")),
+                esc(r.get("vehicle_config", "")),
+            ]
+        )
+    page.table(
+        [
+            "rank",
+            "search",
+            "objective",
+            "RMS",
+            "improvement over the first search",
+            "evaluations",
+            "generations",
+            "stop",
+            "layout reached",
+            "best design file",
+        ],
+        rows,
+    )
+    page.h("Stop reasons")
+    page.p(
+        "Why each search stopped (CMA-ES's own termination criteria such as "
+        "<code>tolx</code>, or the job's evaluation budget <code>max_evals</code>):"
+    )
+    page.table(
+        ["search", "stop reason", "value"],
+        [
+            [esc(r.get("search")), esc(k), cell(v)]
+            for r in ranked
+            for k, v in (r.get("stop") or {"–": None}).items()
+        ],
+    )
+    history = _read_history(folder / "history.csv")
+    if history:
+        _convergence(page, history, ranked, ounit, Figure)
+    best = [r for r in ranked if r.get("feasible") and r.get("parameters")]
+    if best:
+        page.h("Parameters of the best designs")
+        keys: list[str] = []
+        for r in best:
+            for k in r["parameters"]:
+                if k not in keys:
+                    keys.append(k)
+        page.table(
+            ["search", *keys],
+            [
+                [esc(r["search"])]
+                + [
+                    num(r["parameters"][k]["value"], r["parameters"][k].get("unit", ""))
+                    if k in r["parameters"]
+                    else "–"
+                    for k in keys
+                ]
+                for r in best
+            ],
+        )
+    _sweep_figures(page, summary, searches, ounit, Figure)
+    extra = []
+    _find_tables("", {k: v for k, v in summary.items() if k != "searches"}, extra)
+    for r in searches:
+        _find_tables(f"searches[{r.get('search')}]", r, extra)
+    for where, v in summary.items():
+        if isinstance(v, Mapping) and v and where not in ("units",) and not _has_tables(v):
+            extra.append((where, [v]))
+    if extra:
+        page.h("Other tables of the summary")
+        for where, records in extra:
+            page.raw(f"<h3>{esc(where)}</h3>")
+            page.raw('<div class="scroll">' + records_table(records) + "</div>")
+    page.h("All searches")
+    page.raw('<div class="scroll">' + records_table(searches) + "</div>")
+    page.p(f"Units: {esc(plain(units))}")
+    return page
+
+
+def _has_tables(v: Any) -> bool:
+    if isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
+        return True
+    if isinstance(v, Mapping):
+        return any(_has_tables(x) for x in v.values())
+    return False
+
+
+def _find_tables(where: str, v: Any, out: list) -> None:
+    """Every list of records under ``v`` (``where`` its dotted path)."""
+    if isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
+        out.append((where, v))
+        return
+    if isinstance(v, Mapping):
+        for k, x in v.items():
+            _find_tables(f"{where}.{k}" if where else str(k), x, out)
+
+
+def _convergence(page: Page, history, ranked, ounit: str, Figure) -> None:
+    order = [r.get("search") for r in ranked]
+    series: dict[str, tuple[list, list]] = {}
+    counts: dict[str, int] = {}
+    for row in history:
+        name = row.get("search", "")
+        counts[name] = counts.get(name, 0) + 1
+        obj = _float(row.get("objective"))
+        feasible = str(row.get("feasible", "True")).lower() not in ("false", "0", "")
+        if obj is None or not feasible:
+            continue
+        xs, ys = series.setdefault(name, ([], []))
+        best = obj if not ys else min(ys[-1], obj)
+        xs.append(counts[name])
+        ys.append(best)
+    if not series:
+        return
+    shown = [n for n in order if n in series][:12]
+    fig, ax = new_fig(Figure)
+    for n in shown:
+        xs, ys = series[n]
+        ax.step(xs, ys, where="post", label=str(n))
+    ax.set_xlabel("evaluations of the search")
+    ax.set_ylabel(f"best feasible objective [{ounit}]")
+    ax.grid(True, alpha=0.3)
+    if all(y > 0 for n in shown for y in series[n][1]):
+        ax.set_yscale("log")
+    ax.legend(fontsize=7, ncol=2)
+    page.h("Convergence")
+    more = f" (the {len(shown)} best of {len(series)} searches)" if len(series) > len(shown) else ""
+    page.figure("convergence", fig, f"Best feasible objective against evaluations{more}")
+
+
+def _sweep_figures(page: Page, summary: Mapping, searches, ounit: str, Figure) -> None:
+    with_sweep = [r for r in searches if isinstance(r.get("sweep"), Mapping) and r["sweep"]]
+    if not with_sweep:
+        return
+    keys = list(with_sweep[0]["sweep"])
+    xkey = next((k for k in keys if _float(with_sweep[0]["sweep"][k]) is not None), None)
+    if xkey is None:
+        return
+    unit = (summary.get("sweep") or {}).get(xkey, {}).get("unit", "")
+    others = [k for k in keys if k != xkey]
+
+    def label(r):
+        rest = ", ".join(f"{k}={plain(r['sweep'].get(k))}" for k in others)
+        return f"{r.get('group', r.get('search'))}" + (f" ({rest})" if rest else "")
+
+    quantities = {"objective": (lambda r: r.get("objective"), ounit)}
+    leaves: dict[str, Any] = {}
+    for r in with_sweep:
+        f: dict = {}
+        flatten("", r.get("assess") or {}, f)
+        for k, v in f.items():
+            if _float(v) is not None and not isinstance(v, bool):
+                leaves.setdefault(k, None)
+    for k in list(leaves)[:6]:
+        quantities[f"assess.{k}"] = (lambda r, k=k: _leaf(r.get("assess") or {}, k), "")
+    page.h(f"Against the swept {xkey}")
+    for qname, (get, qunit) in quantities.items():
+        groups: dict[str, tuple[list, list]] = {}
+        for r in with_sweep:
+            x, y = _float(r["sweep"].get(xkey)), _float(get(r))
+            if x is None or y is None or not r.get("feasible", True):
+                continue
+            xs, ys = groups.setdefault(label(r), ([], []))
+            xs.append(x)
+            ys.append(y)
+        if not groups:
+            continue
+        fig, ax = new_fig(Figure)
+        for name, (xs, ys) in list(groups.items())[:24]:
+            o = np.argsort(xs)
+            ax.plot(np.array(xs)[o], np.array(ys)[o], marker="o", ms=3, label=name)
+        ax.set_xlabel(f"{xkey} [{unit}]" if unit else xkey)
+        ax.set_ylabel(f"{qname} [{qunit}]" if qunit else qname)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+        page.figure(f"sweep_{safe_name(qname)}", fig, f"{qname} of the best design against {xkey}")
+    leaf_names = [q for q in quantities if q != "objective"]
+    if leaf_names:
+        q = leaf_names[0]
+        get = quantities[q][0]
+        fig, ax = new_fig(Figure)
+        groups2: dict[str, tuple[list, list]] = {}
+        for r in with_sweep:
+            x, y = _float(get(r)), _float(r.get("objective"))
+            if x is None or y is None:
+                continue
+            xs, ys = groups2.setdefault(label(r), ([], []))
+            xs.append(x)
+            ys.append(y)
+        if groups2:
+            for name, (xs, ys) in list(groups2.items())[:24]:
+                ax.scatter(xs, ys, s=10, label=name)
+            ax.set_xlabel(q)
+            ax.set_ylabel(f"objective [{ounit}]")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=6, ncol=2)
+            page.figure("tradeoff", fig, f"Trade-off: objective against {q}")
+
+
+def _leaf(tree: Mapping, dotted: str):
+    v: Any = tree
+    for part in dotted.split("."):
+        if not isinstance(v, Mapping) or part not in v:
+            return None
+        v = v[part]
+    return v
