@@ -29,6 +29,7 @@ import numpy as np
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
 from railmj.sim.callbacks import NetworkControls
+from railmj.sim.plan import BOX_PAR, NATIVE_PARAMETERS, STATUS, TERM, WS_IDX, WS_PAR, WS_TAB
 from railmj.track.table import TrackTable
 
 __all__ = [
@@ -110,7 +111,8 @@ class ForceTables:
     ``dofs``/``F``: the time-dependent loads (:func:`load_table`); per wheelset
     ``ws_idx`` (nws, 4) its qpos and dof addresses ``[iy, ip, dy, dp]``, ``ws_par``
     (nws, 9) its linear contact constants ``[e, r0, lam, V, f11, f22, f23, eps, kg]`` and
-    ``ws_tab`` (nhalf, 6 nws) its track columns ``[v, vd, h, hd, ya, curv]`` per stage;
+    ``ws_tab`` (nhalf, 6 nws) its track columns ``[v, vd, h, hd, ya, curv]`` per stage
+    (the columns: :data:`railmj.sim.plan.WS_IDX`, ``WS_PAR``, ``WS_TAB``);
     ``ctl_act``/``ctl_ten``: the spring–damper actuators and their tendons.
 
     Profile contact (:class:`railmj.contact.profile_wheelset.ProfileWheelset`): ``ws_kind``
@@ -181,7 +183,8 @@ def _box_terms(veh):
     """``(box_ws, box_par, term, term_coef)`` of the vehicle's prescribed ends."""
     pes = veh._prescribed
     box_ws = np.array([pe.wheelset for pe in pes], dtype=np.int64)
-    box_par = np.array([[pe.stiffness, pe.damping, pe.side * pe.arm] for pe in pes]).reshape(-1, 3)
+    box_par = np.array([[pe.stiffness, pe.damping, pe.side * pe.arm] for pe in pes])
+    box_par = box_par.reshape(-1, len(BOX_PAR))
     term, coef = [], []
     for b, pe in enumerate(pes):
         for j, c in pe.terminal.items():
@@ -190,7 +193,7 @@ def _box_terms(veh):
     return (
         box_ws,
         box_par,
-        np.array(term, dtype=np.int64).reshape(-1, 3),
+        np.array(term, dtype=np.int64).reshape(-1, len(TERM)),
         np.array(coef, dtype=np.float64),
     )
 
@@ -198,13 +201,11 @@ def _box_terms(veh):
 def _with_contact_tables(ft: ForceTables, veh, box_tab: np.ndarray) -> ForceTables:
     nws = len(veh.wheelsets)
     ft.ws_kind = np.zeros(nws, dtype=np.int64)
-    from railmj.contact.profile_wheelset import NATIVE_PARAMETERS
-
     ft.prof_par = np.zeros((nws, len(NATIVE_PARAMETERS)))
     ft.prof_tab = [None] * nws
     ft.box_ws, ft.box_par, ft.term, ft.term_coef = _box_terms(veh)
     ft.box_tab = np.ascontiguousarray(box_tab, dtype=np.float64)
-    ft.status = np.zeros(5)
+    ft.status = np.zeros(len(STATUS))
     set_contact_params(ft, [ws.contact for ws in veh.wheelsets])
     return ft
 
@@ -264,12 +265,13 @@ def force_tables(veh, tab: TrackTable) -> ForceTables:
     missing = set(idx[:, 2:].ravel().tolist()) - set(dofs.tolist())
     if missing:  # the paths add to these dofs: they must be written every stage
         raise ValueError(f"wheelset dofs {sorted(missing)} carry no load column")
+    # the WS_TAB columns, in their order
     cols = (tab.v[:, wi], tab.vd[:, wi], tab.h[:, wi], tab.hd[:, wi], tab.ya, tab.curv[:, wi])
     ws_tab = np.column_stack([c[:, i] for i in range(len(wsets)) for c in cols])
     controls = NetworkControls(veh.bound)
     ft = ForceTables(
-        dofs, F, idx, np.zeros((len(wsets), 9)), ws_tab, controls.actuators, controls.tendons,
-        2.0 / tab.dt, tab.nhalf - 1, [], False,
+        dofs, F, idx, np.zeros((len(wsets), len(WS_PAR))), ws_tab, controls.actuators,
+        controls.tendons, 2.0 / tab.dt, tab.nhalf - 1, [], False,
     )  # fmt: skip
     return _with_contact_tables(ft, veh, box_inputs(veh, *wheel_inputs(veh, tab)))
 
@@ -280,10 +282,10 @@ def make_callback(ft: ForceTables, fast: bool = True):
     inv_half, nmax = ft.inv_half, ft.nmax
     acts, tens = ft.ctl_act, ft.ctl_ten
     has_controls = bool(acts.size)
-    yq, pq, yd, pd = (ft.ws_idx[:, j] for j in range(4))
+    yq, pq, yd, pd = (ft.ws_idx[:, j] for j in range(len(WS_IDX)))
     nws = yq.size
-    tabs = ft.ws_tab.reshape(ft.ws_tab.shape[0], nws, 6)
-    v, vd, h, hd, ya, curv = (tabs[:, :, j] for j in range(6))
+    tabs = ft.ws_tab.reshape(ft.ws_tab.shape[0], nws, len(WS_TAB))
+    v, vd, h, hd, ya, curv = (tabs[:, :, j] for j in range(len(WS_TAB)))
 
     if not (fast and ft.linear):
         contacts = ft.contacts
@@ -337,7 +339,7 @@ def make_callback(ft: ForceTables, fast: bool = True):
     # plain floats: one row of (v, vd, h, hd, ya, curv) per wheelset per stage
     rows = ft.ws_tab.tolist()
     params = [
-        (*(int(x) for x in ft.ws_idx[i]), 6 * i, *(float(x) for x in ft.ws_par[i]))
+        (*(int(x) for x in ft.ws_idx[i]), len(WS_TAB) * i, *(float(x) for x in ft.ws_par[i]))
         for i in range(nws)
     ]
 
@@ -385,9 +387,9 @@ def straight_force_tables(veh) -> ForceTables:
     wsets = veh.wheelsets
     controls = NetworkControls(veh.bound)
     ft = ForceTables(
-        dofs, np.zeros((1, dofs.size)), np.zeros((len(wsets), 4), dtype=np.int64),
-        np.zeros((len(wsets), 9)), np.zeros((1, 6 * len(wsets))), controls.actuators,
-        controls.tendons, 0.0, 0, [], False,
+        dofs, np.zeros((1, dofs.size)), np.zeros((len(wsets), len(WS_IDX)), dtype=np.int64),
+        np.zeros((len(wsets), len(WS_PAR))), np.zeros((1, len(WS_TAB) * len(wsets))),
+        controls.actuators, controls.tendons, 0.0, 0, [], False,
     )  # fmt: skip
     for i, ws in enumerate(wsets):
         ft.ws_idx[i] = [veh.qadr(ws.body.joints["y"]), veh.qadr(ws.body.joints["psi"]),

@@ -15,18 +15,26 @@ MuJoCo's Python bindings give the addresses of MjData's arrays but not of its sc
 ``time``; it is found once per process in the struct (a few words before the first
 pointer into MjData's buffer) by writing known values and reading them back. If that
 fails, the native path is off and the Python path is used.
+
+``RAILMJ_NATIVE=0`` in the environment switches the native path off (the extension is
+then not even imported): every run takes the Python path, as without a C compiler.
 """
 
 from __future__ import annotations
 
 import ctypes
+import os
 import struct
 from functools import cache
 
 import mujoco
 import numpy as np
 
+from railmj.sim.plan import LAYOUT, PLAN_SLOTS, POINT_VALUES, STATUS, WS_TAB
+
 __all__ = [
+    "POINT_VALUES",
+    "SWITCH",
     "NativeForces",
     "available",
     "central_columns",
@@ -39,7 +47,17 @@ _PAGE = 4096
 _MAX_SCAN = 1 << 26  # 64 MiB: far beyond any mjData header
 
 
+#: the environment variable that switches the native path off (value ``0``)
+SWITCH = "RAILMJ_NATIVE"
+
+
+def _switched_off() -> bool:
+    return os.environ.get(SWITCH, "").strip() == "0"
+
+
 def _module():
+    if _switched_off():
+        return None
     try:
         from railmj.sim import _native
     except ImportError:
@@ -91,11 +109,22 @@ def _time_offset() -> int | None:
     return toff
 
 
-@cache
 def reason_unavailable() -> str | None:
     """Why the native path is off (None when it is available)."""
+    if _switched_off():
+        return f"switched off by {SWITCH}=0"
+    return _reason_unavailable()
+
+
+@cache
+def _reason_unavailable() -> str | None:
     if _module() is None:
         return "the C extension railmj.sim._native is not built (no C compiler at install?)"
+    if getattr(_module(), "PLAN_LAYOUT", None) != LAYOUT:
+        return (
+            "the built C extension's plan layout is not railmj/sim/plan.py's "
+            '(rebuild it: pip install -e ".[dev]")'
+        )
     if _time_offset() is None:
         return "this MuJoCo's mjData layout was not recognised"
     return None
@@ -115,32 +144,43 @@ def _addr(a: np.ndarray) -> int:
     return int(a.ctypes.data)
 
 
-#: the ForceTables arrays a plan points to: attribute -> (dtype, name in messages); the
-#: profile contact's node tables (``ft.prof_tab``, a list) come on top
+_DTYPES = {"double": np.float64, "int64_t": np.int64}
+
+#: the ForceTables arrays a plan points to (:data:`railmj.sim.plan.PLAN_SLOTS`):
+#: attribute -> (dtype, name in messages); the profile contact's node tables
+#: (``ft.prof_tab``, a list) come on top
 _PLAN_ARRAYS = {
-    "dofs": (np.int64, "load_dofs"),
-    "F": (np.float64, "load_tab"),
-    "ws_idx": (np.int64, "ws_idx"),
-    "ws_par": (np.float64, "ws_par"),
-    "ws_tab": (np.float64, "ws_tab"),
-    "ctl_act": (np.int64, "ctl_act"),
-    "ctl_ten": (np.int64, "ctl_ten"),
-    "ws_kind": (np.int64, "ws_kind"),
-    "prof_par": (np.float64, "prof_par"),
-    "box_ws": (np.int64, "box_ws"),
-    "box_par": (np.float64, "box_par"),
-    "box_tab": (np.float64, "box_tab"),
-    "term": (np.int64, "term"),
-    "term_coef": (np.float64, "term_coef"),
-    "status": (np.float64, "status"),
+    s.source: (_DTYPES[s.ctype.replace("const ", "").rstrip(" *")], s.member)
+    for s in PLAN_SLOTS
+    if s.kind == "ptr" and not s.source.startswith("data") and s.source != "tables"
 }
 #: arrays the caller changes in place while the plan is registered: never copied
-_LIVE = ("load_tab", "ws_tab", "box_tab", "status")
+_LIVE = tuple(s.member for s in PLAN_SLOTS if s.live)
 
 
 def _plan_sources(ft) -> list:
     """The arrays of ``ft`` a plan of it reads, in one order."""
     return [getattr(ft, a) for a in _PLAN_ARRAYS] + [t for t in ft.prof_tab if t is not None]
+
+
+def _word(slot, d: mujoco.MjData, ft, kept: dict, tables: np.ndarray) -> int:
+    """The plan's word of ``slot`` (:class:`railmj.sim.plan.Slot`)."""
+    src = slot.source
+    if src == "data":
+        return d._address
+    if src == "data.time":
+        return d._address + _time_offset()
+    if src.startswith("data."):
+        return _addr(getattr(d, src[5:]))
+    if src == "tables":
+        return _addr(tables)
+    if src.startswith("len:"):
+        return int(kept[src[4:]].shape[0])
+    if slot.kind == "int":
+        return int(getattr(ft, src))
+    if slot.kind == "dbl":
+        return int(np.array([getattr(ft, src)], dtype=np.float64).view(np.int64)[0])
+    return _addr(kept[src])
 
 
 class NativeForces:
@@ -161,35 +201,26 @@ class NativeForces:
             self._copied |= out is not a
             return out
 
-        nws = ft.ws_idx.shape[0]
         k = {a: keep(getattr(ft, a), dtype, name) for a, (dtype, name) in _PLAN_ARRAYS.items()}
-        ld, lt, wi, wp, wt = k["dofs"], k["F"], k["ws_idx"], k["ws_par"], k["ws_tab"]
-        ca, ct, wk, pp = k["ctl_act"], k["ctl_ten"], k["ws_kind"], k["prof_par"]
-        bw, bp, bt = k["box_ws"], k["box_par"], k["box_tab"]
-        tr, tc, st = k["term"], k["term_coef"], k["status"]
+        nws = k["ws_idx"].shape[0]
         tabs = [None if t is None else keep(t, np.float64, "prof_tab") for t in ft.prof_tab]
         pt = np.array([0 if t is None else _addr(t) for t in tabs], dtype=np.int64)
         nmax = int(ft.nmax)
         self._scalars = (float(ft.inv_half), nmax)
-        if lt.shape != (nmax + 1, ld.size) or wt.shape != (nmax + 1, 6 * nws):
+        rows = (nmax + 1, len(WS_TAB) * nws)
+        if k["F"].shape != (nmax + 1, k["dofs"].size) or k["ws_tab"].shape != rows:
             raise ValueError("native plan: table shapes do not match")
-        if bt.shape != (nmax + 1, 2 * bw.size) or pp.shape[0] != nws or wk.size != nws:
+        bw, pp = k["box_ws"], k["prof_par"]
+        if (
+            k["box_tab"].shape != (nmax + 1, 2 * bw.size)
+            or pp.shape[0] != nws
+            or k["ws_kind"].size != nws
+        ):
             raise ValueError("native plan: contact table shapes do not match")
         self.keep = [*k.values(), pt, *tabs]
-        plan = np.zeros(31, dtype=np.int64)
-        plan[0] = _module().PLAN_VERSION
-        plan[1] = d._address
-        plan[2:7] = [_addr(d.qpos), _addr(d.qvel), _addr(d.qfrc_applied), _addr(d.ctrl),
-                     _addr(d.ten_length)]  # fmt: skip
-        plan[7] = d._address + _time_offset()
-        plan[8] = nmax
-        plan[9:12] = [ld.size, _addr(ld), _addr(lt)]
-        plan[12:16] = [nws, _addr(wi), _addr(wp), _addr(wt)]
-        plan[16:19] = [ca.size, _addr(ca), _addr(ct)]
-        plan[19] = np.array([ft.inv_half], dtype=np.float64).view(np.int64)[0]
-        plan[20:23] = [_addr(wk), _addr(pp), _addr(pt)]
-        plan[23:27] = [bw.size, _addr(bw), _addr(bp), _addr(bt)]
-        plan[27:31] = [tc.size, _addr(tr), _addr(tc), _addr(st)]
+        plan = np.zeros(1 + len(PLAN_SLOTS), dtype=np.int64)
+        plan[0] = LAYOUT
+        plan[1:] = [_word(s, d, ft, k, pt) for s in PLAN_SLOTS]
         self.plan = plan
 
     def reads(self, ft, d: mujoco.MjData) -> bool:
@@ -271,10 +302,6 @@ def central_columns(m, d, vec: np.ndarray, skip: int, out: np.ndarray, step: flo
     return True
 
 
-POINT_VALUES = ("N", "Fx", "Fy", "xi_x", "xi_y", "phi", "gamma", "r", "p")
-"""What :func:`profile_points` gives per sample, wheel and slot (the C ``NPOINT``)."""
-
-
 def profile_points(contact, yr, psi, ydot, psidot, kap, dW, dM):
     """The contact points of a :class:`~railmj.contact.profile_wheelset.ProfileWheelset` at n
     states, computed by the native force code (the outputs of a run, as its callback
@@ -292,7 +319,7 @@ def profile_points(contact, yr, psi, ydot, psidot, kap, dW, dM):
     par = np.ascontiguousarray(contact.native_parameters(), dtype=np.float64)
     tab = np.ascontiguousarray(contact._t["nodes"], dtype=np.float64)
     out = np.empty((n, 2, 2, len(POINT_VALUES)))
-    status = np.zeros(5)
+    status = np.zeros(len(STATUS))
     mod.profile_points(
         _addr(par), _addr(tab), n, *(_addr(v) for v in ins), _addr(out), _addr(status)
     )
