@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from railmj.contact._checks import _check_nu, _positive, _scalar_out
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
 from railmj.core.errors import ParameterError, check_positive
+from railmj.core.schema import check_nu, check_positive_array, scalar_out
 
 __all__ = [
     "hertz_coefficients",
@@ -90,7 +90,7 @@ def seed_creep_coefficients(
     N = check_positive("N", N, "N")
     r0 = check_positive("r0", r0, "m")
     E = check_positive("E", E, "Pa")
-    nu = _check_nu(nu)
+    nu = check_nu(nu)
     C11 = check_positive("C11", C11, "-")
     C22 = check_positive("C22", C22, "-")
     C23 = check_positive("C23", C23, "-")
@@ -118,7 +118,7 @@ def hertz_coefficients(theta_deg):
         raise ParameterError(f"theta must be in [10, 90] [deg], got {theta_deg!r} deg")
     m = np.interp(th, _HERTZ_THETA_DEG, _HERTZ_M)
     n = np.interp(th, _HERTZ_THETA_DEG, _HERTZ_N)
-    return _scalar_out(m), _scalar_out(n)
+    return scalar_out(m), scalar_out(n)
 
 
 def hertz_ellipse(N, A, B, E: float = E_STEEL, nu: float = NU_STEEL):
@@ -154,11 +154,11 @@ def hertz_ellipse(N, A, B, E: float = E_STEEL, nu: float = NU_STEEL):
     >>> bool(abs(a - b) < 1e-15)
     True
     """
-    N = _positive("N", N, "N")
-    A = _positive("A", A, "1/m")
-    B = _positive("B", B, "1/m")
+    N = check_positive_array("N", N, "N")
+    A = check_positive_array("A", A, "1/m")
+    B = check_positive_array("B", B, "1/m")
     E = check_positive("E", E, "Pa")
-    nu = _check_nu(nu)
+    nu = check_nu(nu)
     apb = A + B
     cos_theta = np.abs(B - A) / apb
     m, n = hertz_coefficients(np.degrees(np.arccos(np.clip(cos_theta, 0.0, 1.0))))
@@ -166,7 +166,7 @@ def hertz_ellipse(N, A, B, E: float = E_STEEL, nu: float = NU_STEEL):
     # Smaller curvature in x (A <= B) puts the long axis (m) along x.
     a = np.where(A <= B, m, n) * k
     b = np.where(A <= B, n, m) * k
-    return _scalar_out(a), _scalar_out(b)
+    return scalar_out(a), scalar_out(b)
 
 
 def kalker_coefficients(a_over_b):
@@ -195,7 +195,7 @@ def kalker_coefficients(a_over_b):
     if not np.all(np.isfinite(g)) or np.any(g < 0.1 - 1e-12) or np.any(g > 10.0 + 1e-9):
         raise ParameterError(f"a_over_b must be in [0.1, 10] [-], got {a_over_b!r}")
     s = np.where(g <= 1.0, g, 2.0 - 1.0 / g)
-    return tuple(_scalar_out(np.interp(s, _KALKER_S, row)) for row in _KALKER_TABLE)
+    return tuple(scalar_out(np.interp(s, _KALKER_S, row)) for row in _KALKER_TABLE)
 
 
 def kalker_creep_coefficients(a, b, G: float = G_STEEL):
@@ -220,8 +220,8 @@ def kalker_creep_coefficients(a, b, G: float = G_STEEL):
     f33 : float or ndarray
         [N m²].
     """
-    a = _positive("a", a, "m")
-    b = _positive("b", b, "m")
+    a = check_positive_array("a", a, "m")
+    b = check_positive_array("b", b, "m")
     G = check_positive("G", G, "Pa")
     C11, C22, C23, C33 = kalker_coefficients(a / b)
     ab = a * b

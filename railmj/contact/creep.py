@@ -17,14 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from railmj.contact._checks import (
-    TINY,
-    TINY_LOAD,
-    _check_mu,
-    _check_nu,
-    _in_range,
-    _positive,
-)
 from railmj.contact.coefficients import (
     kalker_coefficients,
     kalker_creep_coefficients,
@@ -32,6 +24,13 @@ from railmj.contact.coefficients import (
 )
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
 from railmj.core.errors import ConfigError, ParameterError, check_positive
+from railmj.core.schema import check_in_range, check_mu, check_nu, check_positive_array
+
+# Below this normal load [N] a wheel is treated as unloaded (lifted): saturating laws
+# then return ~0 instead of dividing by zero.
+TINY_LOAD = 1e-12
+# Guards divisions by a creepage magnitude that may be exactly zero.
+TINY = 1e-300
 
 __all__ = [
     "CREEP_LAWS",
@@ -111,11 +110,11 @@ class LinearCreep(CreepLaw):
     name = "linear"
 
     def __init__(self, f11, f22, f23, f33=0.0, scale: float = 1.0):
-        self.f11 = _positive("f11", f11, "N")
-        self.f22 = _positive("f22", f22, "N")
-        self.f23 = _positive("f23", f23, "N m", allow_zero=True)
-        self.f33 = _positive("f33", f33, "N m^2", allow_zero=True)
-        self.scale = _in_range("scale", scale, "-", 0.0, 1.0)
+        self.f11 = check_positive_array("f11", f11, "N")
+        self.f22 = check_positive_array("f22", f22, "N")
+        self.f23 = check_positive_array("f23", f23, "N m", allow_zero=True)
+        self.f33 = check_positive_array("f33", f33, "N m^2", allow_zero=True)
+        self.scale = check_in_range("scale", scale, "-", 0.0, 1.0)
         self._sf11 = self.scale * self.f11
         self._sf22 = self.scale * self.f22
         self._sf23 = self.scale * self.f23
@@ -173,7 +172,7 @@ class JohnsonVermeulen(CreepLaw):
                 f"linear must be a LinearCreep, got {type(linear).__name__} {linear!r}"
             )
         self.linear = linear
-        self.mu = _check_mu(mu)
+        self.mu = check_mu(mu)
 
     def forces(self, xi_x, xi_y, phi, N):
         fx, fy, mz = self.linear.forces(xi_x, xi_y, phi)
@@ -287,17 +286,19 @@ class Polach(CreepLaw):
         speed: float | None = None,
         spin: bool = True,
     ):
-        self.a = _positive("a", a, "m")
-        self.b = _positive("b", b, "m")
-        self.mu = _check_mu(mu)
+        self.a = check_positive_array("a", a, "m")
+        self.b = check_positive_array("b", b, "m")
+        self.mu = check_mu(mu)
         table = kalker_coefficients(self.a / self.b)
-        self.C11 = table[0] if C11 is None else _positive("C11", C11, "-")
-        self.C22 = table[1] if C22 is None else _positive("C22", C22, "-")
-        self.C23 = table[2] if C23 is None else _positive("C23", C23, "-", allow_zero=True)
+        self.C11 = table[0] if C11 is None else check_positive_array("C11", C11, "-")
+        self.C22 = table[1] if C22 is None else check_positive_array("C22", C22, "-")
+        self.C23 = (
+            table[2] if C23 is None else check_positive_array("C23", C23, "-", allow_zero=True)
+        )
         self.G = check_positive("G", G, "Pa")
-        self.k_A = _in_range("k_A", k_A, "-", 0.0, 1.0)
-        self.k_S = _in_range("k_S", k_S, "-", 0.0, 1.0)
-        self.mu_ratio_inf = _in_range("mu_ratio_inf", mu_ratio_inf, "-", 0.0, 1.0)
+        self.k_A = check_in_range("k_A", k_A, "-", 0.0, 1.0)
+        self.k_S = check_in_range("k_S", k_S, "-", 0.0, 1.0)
+        self.mu_ratio_inf = check_in_range("mu_ratio_inf", mu_ratio_inf, "-", 0.0, 1.0)
         self.mu_decay = check_positive("mu_decay", mu_decay, "s/m", allow_zero=True)
         self.speed = None if speed is None else check_positive("speed", speed, "m/s")
         if not isinstance(spin, bool | np.bool_):
@@ -467,12 +468,12 @@ def _contact_from_config(cfg: Mapping) -> dict:
         if "a" in cfg:
             out["patch"] = (cfg["a"], cfg["b"], cfg.get("G", G_STEEL))
     elif kind == "ellipse":
-        a = _positive("a", cfg["a"], "m")
-        b = _positive("b", cfg["b"], "m")
+        a = check_positive_array("a", cfg["a"], "m")
+        b = check_positive_array("b", cfg["b"], "m")
         G = check_positive("G", cfg.get("G", G_STEEL), "Pa")
         table = kalker_coefficients(a / b)
         C = [
-            _positive(k, cfg[k], "-") if k in cfg else t
+            check_positive_array(k, cfg[k], "-") if k in cfg else t
             for k, t in zip(("C11", "C22", "C23"), table[:3], strict=True)
         ]
         ab = a * b
@@ -480,7 +481,7 @@ def _contact_from_config(cfg: Mapping) -> dict:
         out["patch"] = (a, b, G)
     else:
         E = check_positive("E", cfg.get("E", E_STEEL), "Pa")
-        nu = _check_nu(cfg.get("nu", NU_STEEL))
+        nu = check_nu(cfg.get("nu", NU_STEEL))
         extra = {k: cfg[k] for k in ("C11", "C22", "C23") if k in cfg}
         f11, f22, f23 = seed_creep_coefficients(cfg["normal_load"], cfg["r0"], E, nu, **extra)
         out["f"] = (f11, f22, f23, 0.0)
@@ -551,7 +552,7 @@ def make_creep_law(config: Mapping) -> CreepLaw:
 
     if law in ("linear", "half"):
         if "mu" in config:
-            _check_mu(config["mu"])
+            check_mu(config["mu"])
         scale = 0.5 if law == "half" else config.get("scale", 1.0)
         return LinearCreep(f11, f22, f23, f33, scale=scale)
 
@@ -581,12 +582,12 @@ def make_creep_law(config: Mapping) -> CreepLaw:
             "(or normal_load and r0) as well as or instead of f11, f22, f23"
         )
     a, b, G = contact["patch"]
-    a = _positive("a", a, "m")
-    b = _positive("b", b, "m")
+    a = check_positive_array("a", a, "m")
+    b = check_positive_array("b", b, "m")
     G = check_positive("G", G, "Pa")
-    f11 = _positive("f11", f11, "N")
-    f22 = _positive("f22", f22, "N")
-    f23 = _positive("f23", f23, "N m", allow_zero=True)
+    f11 = check_positive_array("f11", f11, "N")
+    f22 = check_positive_array("f22", f22, "N")
+    f23 = check_positive_array("f23", f23, "N m", allow_zero=True)
     ab = a * b
     return Polach(
         a,

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from railmj.contact._checks import _scalar_out
 from railmj.core.errors import ParameterError
+from railmj.core.schema import scalar_out
 
 __all__ = ["rcf_damage", "tgamma", "usfd_wear_rate"]
 
@@ -74,7 +74,7 @@ def rcf_damage(tgamma):
             np.where(t <= 175.0, -9.09e-8 * t + 1.59e-5, 0.0),
         ),
     )
-    return _scalar_out(np.maximum(d, 0.0))
+    return scalar_out(np.maximum(d, 0.0))
 
 
 def usfd_wear_rate(tgamma_over_area):
@@ -95,4 +95,4 @@ def usfd_wear_rate(tgamma_over_area):
     """
     x = np.maximum(np.asarray(tgamma_over_area, dtype=float), 0.0)
     w = np.where(x < 10.4, 5.3 * x, np.where(x <= 77.2, 55.0, 61.9 * x - 4723.0))
-    return _scalar_out(w)
+    return scalar_out(w)

@@ -44,11 +44,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from railmj.contact._checks import _check_mu, _positive, _scalar_out
 from railmj.contact.coefficients import hertz_ellipse, kalker_coefficients
 from railmj.contact.creep import CreepLaw
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
 from railmj.core.errors import ParameterError, check_positive
+from railmj.core.schema import check_mu, check_positive_array, scalar_out
 
 __all__ = [
     "DEFAULT_NX",
@@ -180,12 +180,12 @@ def fastsim(
     for name, n in (("nx", nx), ("ny", ny)):
         if not isinstance(n, int | np.integer) or not 2 <= n <= 2000:
             raise ParameterError(f"{name} must be an integer in [2, 2000] [-], got {n!r}")
-    a = _positive("a", a, "m")
-    b = _positive("b", b, "m")
-    N = _positive("N", N, "N", allow_zero=True)
+    a = check_positive_array("a", a, "m")
+    b = check_positive_array("b", b, "m")
+    N = check_positive_array("N", N, "N", allow_zero=True)
     mu_arr = np.asarray(mu, dtype=float)
     if mu_arr.ndim == 0:
-        mu_arr = np.asarray(_check_mu(mu))
+        mu_arr = np.asarray(check_mu(mu))
     elif not np.all(np.isfinite(mu_arr) & (mu_arr > 0) & (mu_arr <= 1.5)):
         raise ParameterError(f"mu must be in (0, 1.5] [-] everywhere, got {mu!r}")
     for name, v, unit in (("xi_x", xi_x, "-"), ("xi_y", xi_y, "-"), ("phi", phi, "rad/m")):
@@ -197,9 +197,9 @@ def fastsim(
         *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (a, b, N, mu_arr, xi_x, xi_y, phi))
     )
     table = kalker_coefficients(a / b)
-    C11 = table[0] if C11 is None else _positive("C11", C11, "-")
-    C22 = table[1] if C22 is None else _positive("C22", C22, "-")
-    C23 = table[2] if C23 is None else _positive("C23", C23, "-")
+    C11 = table[0] if C11 is None else check_positive_array("C11", C11, "-")
+    C22 = table[1] if C22 is None else check_positive_array("C22", C22, "-")
+    C23 = table[2] if C23 is None else check_positive_array("C23", C23, "-")
     L1, L2, L3 = _flexibilities(a, b, G, *np.broadcast_arrays(C11, C22, C23, a)[:3])
     if flexibility == "weighted":
         c = np.sqrt(a * b)
@@ -209,7 +209,7 @@ def fastsim(
         L1 = L2 = L3 = L
     res = _march(a, b, N, mu_arr, xx, xy, ph, L1, L2, L3, nx, ny, grid)
     if scalar:
-        res = FastsimResult(*(_scalar_out(np.asarray(r)[0]) for r in res))
+        res = FastsimResult(*(scalar_out(np.asarray(r)[0]) for r in res))
     if full:
         return res
     return res.Fx, res.Fy, res.Mz
@@ -322,9 +322,9 @@ class Fastsim(CreepLaw):
         grid: str = "elliptic",
         flexibility: str = "three",
     ):
-        self.a = _positive("a", a, "m")
-        self.b = _positive("b", b, "m")
-        self.mu = _check_mu(mu)
+        self.a = check_positive_array("a", a, "m")
+        self.b = check_positive_array("b", b, "m")
+        self.mu = check_mu(mu)
         self.G = check_positive("G", G, "Pa")
         self.nx, self.ny, self.grid, self.flexibility = nx, ny, grid, flexibility
 

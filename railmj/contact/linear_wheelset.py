@@ -33,10 +33,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from railmj.contact._checks import _finite, _positive, _scalar_out
 from railmj.contact.creep import CreepLaw, JohnsonVermeulen, LinearCreep
 from railmj.core.constants import FLANGE_CLEARANCE, FLANGE_STIFFNESS, MU
 from railmj.core.errors import ParameterError, check_positive
+from railmj.core.schema import check_finite_array, check_positive_array, scalar_out
 
 __all__ = [
     "LinearWheelset",
@@ -224,9 +224,9 @@ def kinematic_wavelength(r0, e, conicity):
     >>> round(float(kinematic_wavelength(0.45, 0.7, 0.2)), 3)
     7.885
     """
-    r0 = _positive("r0", r0, "m")
-    e = _positive("e", e, "m")
-    lam = _positive("conicity", conicity, "-")
+    r0 = check_positive_array("r0", r0, "m")
+    e = check_positive_array("e", e, "m")
+    lam = check_positive_array("conicity", conicity, "-")
     return 2.0 * np.pi * np.sqrt(r0 * e / lam)
 
 
@@ -248,7 +248,7 @@ def contact_angle_parameter(ac, conicity, lambda0):
         epsilon [-].
     """
     ac = check_positive("ac", ac, "-")
-    lam = _positive("conicity", conicity, "-")
+    lam = check_positive_array("conicity", conicity, "-")
     lambda0 = check_positive("lambda0", lambda0, "-", allow_zero=True)
     return ac * (lam - lambda0)
 
@@ -277,9 +277,9 @@ def gravitational_stiffness(epsilon, e, N, f23, r0):
     float or ndarray
         Stiffness per wheelset [N/m]; positive (restoring) when ``N > f23 / r0``.
     """
-    epsilon = _finite("epsilon", epsilon, "-")
+    epsilon = check_finite_array("epsilon", epsilon, "-")
     e = check_positive("e", e, "m")
-    N = _positive("N", N, "N")
-    f23 = _positive("f23", f23, "N m", allow_zero=True)
+    N = check_positive_array("N", N, "N")
+    f23 = check_positive_array("f23", f23, "N m", allow_zero=True)
     r0 = check_positive("r0", r0, "m")
-    return _scalar_out(np.asarray(2.0 * epsilon / e * (N - f23 / r0)))
+    return scalar_out(np.asarray(2.0 * epsilon / e * (N - f23 / r0)))

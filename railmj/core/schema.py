@@ -6,18 +6,32 @@ A schema is a nested mapping of field names to field types (:class:`Num`,
 type, unit, range and finiteness (booleans are not numbers), unknown keys refused with
 the known ones listed, defaults filled in. Messages name the field, the value received,
 what was expected and the unit.
+
+The functions at the end check single values and key sets the same way where there is
+no schema table: the arguments of public constructors and functions (a track built in
+Python, a creep law, a contact look-up; arrays checked element-wise) and the key sets
+of tables whose keys are listed by their consumer (:func:`check_keys`,
+:func:`check_kind_keys`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from railmj.core.errors import ConfigError, ParameterError
+from railmj.core.constants import MU_MAX
+from railmj.core.errors import (
+    ConfigError,
+    ParameterError,
+    TrackError,
+    check_finite,
+    check_positive,
+)
 
 __all__ = [
+    "ANY",
     "REQUIRED",
     "Choice",
     "Flag",
@@ -27,8 +41,19 @@ __all__ = [
     "NumList",
     "Table",
     "Text",
+    "check_finite_array",
+    "check_in_range",
+    "check_int",
+    "check_keys",
+    "check_kind_keys",
+    "check_mu",
+    "check_number",
+    "check_nu",
+    "check_positive_array",
+    "check_positive_number",
     "cli_type",
     "is_number",
+    "scalar_out",
     "validate",
 ]
 
@@ -271,3 +296,143 @@ def validate(data: Any, schema: Mapping[str, Any], where: str = "") -> dict:
             continue
         out[key] = spec.check(name, data[key])
     return out
+
+
+# -- key sets whose keys the consumer lists ---------------------------------------------
+
+
+class _Any(dict):
+    """Marker: any key is allowed below this point (checked by the consumer)."""
+
+
+ANY = _Any()
+
+
+def check_keys(config: Mapping, allowed: Mapping, where: str = "") -> None:
+    """Raise ConfigError for any key of ``config`` not in ``allowed`` (recursively)."""
+    if not isinstance(config, Mapping):
+        raise ConfigError(f"{where.rstrip('.') or 'the top level'} must be a table, got {config!r}")
+    for k, v in config.items():
+        if k not in allowed:
+            raise ConfigError(
+                f"unknown config key {where + k!r}; known keys"
+                f"{' of ' + where.rstrip('.') if where else ''}: {sorted(allowed)}"
+            )
+        sub = allowed[k]
+        if isinstance(v, Mapping) and isinstance(sub, Mapping) and sub is not ANY:
+            check_keys(v, sub, f"{where}{k}.")
+
+
+def check_kind_keys(
+    kind: str,
+    config: Mapping[str, Any],
+    *,
+    allowed: Iterable[str],
+    required: Iterable[str] = (),
+) -> None:
+    """Raise :class:`TrackError` for a key of a track kind's ``config`` not allowed or
+    missing."""
+    allowed = list(allowed)
+    for key in config:
+        if key not in allowed:
+            raise TrackError(
+                f"unknown key {key!r} for track kind {kind!r}; allowed keys: {', '.join(allowed)}"
+            )
+    for key in required:
+        if key not in config:
+            raise TrackError(f"track kind {kind!r} requires key {key!r}")
+
+
+# -- single values: arguments of constructors and functions -----------------------------
+
+
+def check_int(name: str, value: Any, *, minimum: int) -> int:
+    """Return ``value`` as int if it is an integer (numpy's too) >= ``minimum``, else
+    raise."""
+    import numpy as np
+
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if value < minimum:
+        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_number(name: str, value: Any, unit: str) -> float:
+    """Return a finite float, rejecting bools and strings (which ``float`` would take)."""
+    if isinstance(value, (bool, str, bytes)):
+        raise ParameterError(f"{name} must be a number [{unit}], got {value!r}")
+    return check_finite(name, value, unit)
+
+
+def check_positive_number(name: str, value: Any, unit: str, *, allow_zero: bool = False) -> float:
+    """Like :func:`railmj.core.errors.check_positive`, also rejecting bools and strings."""
+    check_number(name, value, unit)
+    return check_positive(name, value, unit, allow_zero=allow_zero)
+
+
+def check_positive_array(name: str, value: Any, unit: str, *, allow_zero: bool = False):
+    """``check_positive`` that also accepts arrays (checked element-wise)."""
+    import numpy as np
+
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number [{unit}], got {value!r}") from None
+    if arr.ndim == 0:
+        return check_positive(name, value, unit, allow_zero=allow_zero)
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} must be finite [{unit}], got {value!r}")
+    bad = arr < 0 if allow_zero else arr <= 0
+    if np.any(bad):
+        bound = ">= 0" if allow_zero else "> 0"
+        first = arr[bad].flat[0]
+        raise ParameterError(
+            f"{name} must be {bound} [{unit}] everywhere, got {first!r} {unit} in {value!r}"
+        )
+    return arr
+
+
+def check_finite_array(name: str, value: Any, unit: str):
+    """``check_finite`` that also accepts arrays."""
+    import numpy as np
+
+    if np.ndim(value) == 0:
+        return check_finite(name, value, unit)
+    arr = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} must be finite [{unit}], got {value!r}")
+    return arr
+
+
+def check_in_range(name: str, value: Any, unit: str, low: float, high: float, *, open_low=True):
+    """Scalar ``value`` in ``(low, high]`` (or ``[low, high]``), else ParameterError."""
+    v = check_finite(name, value, unit)
+    lo_ok = v > low if open_low else v >= low
+    if not (lo_ok and v <= high):
+        bracket = "(" if open_low else "["
+        raise ParameterError(
+            f"{name} must be in {bracket}{low}, {high}] [{unit}], got {value!r} {unit}"
+        )
+    return v
+
+
+def check_mu(value: Any, name: str = "mu") -> float:
+    """A friction coefficient in ``(0, MU_MAX]`` [-]."""
+    return check_in_range(name, value, "-", 0.0, MU_MAX)
+
+
+def check_nu(value: Any) -> float:
+    """A Poisson's ratio in ``[0, 0.5)`` [-]."""
+    v = check_finite("nu", value, "-")
+    if not 0.0 <= v < 0.5:
+        raise ParameterError(f"nu must be in [0, 0.5) [-], got {value!r}")
+    return v
+
+
+def scalar_out(x):
+    """The result of an array check back as the caller gave it: a 0-d array becomes a
+    numpy scalar; other arrays are returned unchanged."""
+    import numpy as np
+
+    return x[()] if isinstance(x, np.ndarray) else x

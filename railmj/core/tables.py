@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from railmj.core.errors import ConfigError, DataFileNotFoundError
+from railmj.core.schema import ANY, check_keys
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -100,28 +101,6 @@ def apply_overrides(config: dict, items: Iterable[str], allowed: Mapping | None 
                     node[part] = nxt
                 node = nxt
     return out
-
-
-class _Any(dict):
-    """Marker: any key is allowed below this point (checked by the consumer)."""
-
-
-ANY = _Any()
-
-
-def check_keys(config: Mapping, allowed: Mapping, where: str = "") -> None:
-    """Raise ConfigError for any key of ``config`` not in ``allowed`` (recursively)."""
-    if not isinstance(config, Mapping):
-        raise ConfigError(f"{where.rstrip('.') or 'the top level'} must be a table, got {config!r}")
-    for k, v in config.items():
-        if k not in allowed:
-            raise ConfigError(
-                f"unknown config key {where + k!r}; known keys"
-                f"{' of ' + where.rstrip('.') if where else ''}: {sorted(allowed)}"
-            )
-        sub = allowed[k]
-        if isinstance(v, Mapping) and isinstance(sub, Mapping) and sub is not ANY:
-            check_keys(v, sub, f"{where}{k}.")
 
 
 _ATOMS = frozenset({str, int, float, bool, type(None)})

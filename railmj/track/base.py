@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from railmj.core.errors import TrackError
+from railmj.core.schema import check_kind_keys
 
-from ._validate import check_keys
 from .spectra import CHANNELS
 
 ENTRY_POINT_GROUP = "railmj.tracks"
@@ -452,7 +452,7 @@ def keyword_factory(builder: Callable[..., Track], kind: str, **fixed: Any) -> T
     required = [n for n, p in params.items() if p.default is p.empty]
 
     def factory(config: Mapping[str, Any]) -> Track:
-        check_keys(kind, config, allowed=params, required=required)
+        check_kind_keys(kind, config, allowed=params, required=required)
         return builder(**fixed, **config)
 
     factory.__doc__ = f"Build a {kind!r} track from its config."

@@ -15,8 +15,8 @@ import numpy as np
 
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import ParameterError, TrackError
+from railmj.core.schema import check_kind_keys, check_number, check_positive_number
 
-from ._validate import check_keys, check_number, check_positive_number
 from .base import Track, TrackSample, keyword_factory
 
 #: Nominal lateral distance between the rail contact points [m] for cant heights.
@@ -199,7 +199,7 @@ _CURVE_BY_LENGTHS = keyword_factory(Curve, "curve")
 def curve_factory(config: Mapping[str, Any]) -> Curve:
     """Build a ``curve`` from lengths [m] or from ``speed`` [m/s] and ``times`` [s]."""
     if "times" in config or "speed" in config:
-        check_keys(
+        check_kind_keys(
             "curve",
             config,
             allowed=("radius", "cant", "speed", "times"),

@@ -45,8 +45,8 @@ from typing import Any
 import numpy as np
 
 from railmj.core.errors import ParameterError, ResourceError, TrackError
+from railmj.core.schema import check_int, check_positive_number
 
-from ._validate import check_int, check_positive_number
 from .base import GridTrack, TrackSample
 from .spectra import (
     CHANNELS,

@@ -26,8 +26,7 @@ from types import MappingProxyType
 import numpy as np
 
 from railmj.core.errors import ParameterError, TrackError
-
-from ._validate import check_positive_number
+from railmj.core.schema import check_positive_number
 
 PsdFunction = Callable[[np.ndarray], np.ndarray]
 

@@ -18,7 +18,7 @@ from typing import Any
 
 from railmj.core.errors import ConfigError, DataFileNotFoundError, NetworkError
 from railmj.core.paths import mjcf_path
-from railmj.core.schema import Num, Text, validate
+from railmj.core.schema import Choice, Num, Text, is_number, validate
 from railmj.core.tables import deep_merge, load_toml, tree_copy
 from railmj.networks.layouts import LAYOUTS
 from railmj.vehicles.base import Vehicle, element_unit, site_network
@@ -45,9 +45,7 @@ _POINT = {"body": Text(), "x": Num("m"), "y": Num("m"), "z": Num("m")}
 
 def vehicle_class(name: str) -> type[Vehicle]:
     """The builder class of a vehicle kind."""
-    if not isinstance(name, str) or name not in _BUILDERS:
-        raise ConfigError(f"vehicle.name must be one of {list(VEHICLE_NAMES)}, got {name!r}")
-    mod, cls, _ = _BUILDERS[name]
+    mod, cls, _ = _BUILDERS[Choice(VEHICLE_NAMES).check("vehicle.name", name)]
     return getattr(importlib.import_module(mod), cls)
 
 
@@ -105,7 +103,7 @@ def _check_suspension(cls: type[Vehicle], table: Any) -> dict:
                     f"{where}.{k}: layout {sus['layout']} has no element {k!r}; its "
                     f"elements: {', '.join(elements)}"
                 )
-            if not isinstance(v, int | float) or isinstance(v, bool):
+            if not is_number(v):
                 raise ConfigError(f"{where}.{k} must be a number, got {v!r}")
         try:
             net = site_network(name, sus)
