@@ -70,7 +70,12 @@ def _vehicle_table(base: Mapping, overrides: Mapping) -> dict:
 
 
 def _sites_of(cfg: Mapping) -> tuple[str, ...]:
-    return tuple(s.name for s in _vehicle_cls(_vehicle_table(cfg, {})).SITES)
+    return _site_names(_vehicle_table(cfg, {}))
+
+
+def _site_names(vehicle: Mapping) -> tuple[str, ...]:
+    """The suspension sites of a vehicle table's class."""
+    return tuple(s.name for s in _vehicle_cls(vehicle).SITES)
 
 
 def _value_unit(where: str, path: str, design: Mapping) -> tuple[str, str | None]:
@@ -144,7 +149,8 @@ def static_stiffness(node, values: Mapping[str, float]) -> float:
     return math.inf if flex == 0.0 else 1.0 / flex
 
 
-def _site_static(cfg: Mapping, site: str) -> float:
-    sus = _vehicle_table(cfg, {})["suspension"][site]
+def _site_static(vehicle: Mapping, site: str) -> float:
+    """The static stiffness of a vehicle table's suspension site (see :func:`static_stiffness`)."""
+    sus = vehicle["suspension"][site]
     net = layout(sus["layout"], **{k: v for k, v in sus.items() if k != "layout"})
     return static_stiffness(net.topology, net.values)

@@ -8,14 +8,17 @@ import copy
 import json
 import math
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from railmj.core.errors import ConfigError
 from railmj.core.keys import RMS_LATERAL_ACCEL, TGAMMA_MEAN
-from railmj.core.tables import tree_copy
-from railmj.optimise.design import _expand, _get, _set, _site_static, _sites_of
+from railmj.optimise.design import _expand, _get, _set, _site_names, _site_static
 from railmj.optimise.specs import _assess_config, stability_speeds
+
+if TYPE_CHECKING:
+    from railmj.sim.runconfig import RunConfig
 
 PENALTY = 1.0e9
 """Objective of an infeasible (unstable or diverged) candidate, so that it ranks after
@@ -32,40 +35,49 @@ def _penalty(exc: Exception) -> float:
     return PENALTY * (1.0 + min(max(-float(zeta), 0.0), 1.0))
 
 
-def _ride(cfg: Mapping, method: str, track: Mapping | None = None, full: bool = False) -> dict:
+def _ride(
+    cfg: Mapping | RunConfig, method: str, track: Mapping | None = None, full: bool = False
+) -> dict:
     """The ride measure of one run by the job's method (``rms_lateral_accel``); with
     ``full`` the whole summary (T-gamma too). The frequency method computes only what
     is asked for (:func:`railmj.analysis.frequency.ride_evaluation`)."""
     from railmj.analysis.frequency import frequency_run, ride_evaluation
     from railmj.sim.simulate import simulate
 
-    if track is not None:
+    if track is not None:  # another track: a config of its own (resolved by the run)
         cfg = {**cfg, "track": track}
     if method == "frequency":
         return frequency_run(cfg, psd=False) if full else ride_evaluation(cfg)
     return simulate(cfg).summary()
 
 
-def _grid_configs(cfg: Mapping, grid: Mapping) -> list[dict]:
-    """The run configs of a speed x conicity grid (speeds outer, conicities inner)."""
-    out = []
-    for V in grid["speeds"]:
-        for lam in grid["conicities"]:
-            c = tree_copy(cfg)
-            c.setdefault("simulation", {})["speed"] = float(V)
-            c.setdefault("vehicle", {}).setdefault("contact", {})["conicity"] = float(lam)
-            out.append(c)
-    return out
+def _at(rc: RunConfig, speed: float | None = None, conicity: float | None = None) -> RunConfig:
+    """``rc`` at another speed [m/s] and/or conicity [-] (derived from the resolved config,
+    :meth:`RunConfig.with_changes`)."""
+    return rc.with_changes(
+        simulation=None if speed is None else {"speed": float(speed)},
+        vehicle=None if conicity is None else {"contact": {"conicity": float(conicity)}},
+    )
 
 
-def _grid_rms(cfg: Mapping, grid: Mapping, method: str) -> np.ndarray:
+def _grid_configs(cfg: Mapping | RunConfig, grid: Mapping) -> list[RunConfig]:
+    """The run configs of a speed x conicity grid (speeds outer, conicities inner), each
+    derived from ``cfg`` resolved once."""
+    from railmj.sim.runconfig import resolve_config
+
+    rc = resolve_config(cfg)
+    return [_at(rc, V, lam) for V in grid["speeds"] for lam in grid["conicities"]]
+
+
+def _grid_rms(cfg: Mapping | RunConfig, grid: Mapping, method: str) -> np.ndarray:
     shape = (len(grid["speeds"]), len(grid["conicities"]))
     vals = [_ride(c, method)[RMS_LATERAL_ACCEL] for c in _grid_configs(cfg, grid)]
     return np.array(vals).reshape(shape)
 
 
-def _target_frf_error(cfg: Mapping, target: Mapping) -> float:
-    """RMS over 0.5-20 Hz of log|H| - log|H_target| (carbody acceleration FRF)."""
+def _target_frf_error(cfg: Mapping, rc: RunConfig, target: Mapping) -> float:
+    """RMS over 0.5-20 Hz of log|H| - log|H_target| (carbody acceleration FRF) of the
+    candidate ``cfg`` (resolved: ``rc``)."""
     from railmj.analysis.linear import linearise, vehicle_at
     from railmj.sim.runconfig import resolve_config
 
@@ -79,12 +91,12 @@ def _target_frf_error(cfg: Mapping, target: Mapping) -> float:
 
     tcfg = copy.deepcopy(dict(cfg))
     for path, v in target.items():
-        _set(tcfg.setdefault("vehicle", {}), _expand(path, _sites_of(cfg)), float(v))
+        _set(tcfg.setdefault("vehicle", {}), _expand(path, _site_names(rc.vehicle)), float(v))
     key = json.dumps(tcfg, sort_keys=True, default=repr)
     if key not in _TARGET_CACHE:  # the target's FRF is the same for every candidate
         _TARGET_CACHE.clear()
         _TARGET_CACHE[key] = H(tcfg)
-    return float(np.sqrt(np.mean((np.log(H(cfg)) - np.log(_TARGET_CACHE[key])) ** 2)))
+    return float(np.sqrt(np.mean((np.log(H(rc)) - np.log(_TARGET_CACHE[key])) ** 2)))
 
 
 _TARGET_CACHE: dict[str, np.ndarray] = {}
@@ -97,26 +109,40 @@ def _is_failure(x) -> bool:
     return isinstance(x, Exception) and type(x).__name__ in _FAILURES
 
 
-def _plan(task: Mapping) -> list[tuple[dict, bool]]:
-    """The runs a candidate needs, ``(config, whole summary needed)``, in the order
-    :func:`_reduce` reads them: the ride (or one per track for ``P``), then one per
-    point of a constraint grid."""
+def _plan(task: Mapping, rc: RunConfig) -> list[tuple[Mapping | RunConfig, bool]]:
+    """The runs a candidate (its config ``rc``, resolved once) needs, ``(config, whole
+    summary needed)``, in the order :func:`_reduce` reads them: the ride (or one per
+    track for ``P``), then one per point of a constraint grid."""
     cfg = task["config"]
     kind = task["objective"]["kind"]
-    runs: list[tuple[dict, bool]] = []
+    runs: list[tuple[Mapping | RunConfig, bool]] = []
     if kind == "P":
         runs += [({**cfg, "track": tr}, False) for tr in task["objective"]["tracks"]]
     elif kind != "target_frf":
-        runs.append((cfg, kind == "weighted"))
+        runs.append((rc, kind == "weighted"))
     grid = task["constraints"].get("grid")
     if grid:
-        runs += [(c, False) for c in _grid_configs(cfg, grid)]
+        runs += [(c, False) for c in _grid_configs(rc, grid)]
     return runs
 
 
-def _reduce(task: Mapping, results: Sequence) -> dict:
-    """A candidate's objective, constraints and feasibility from its runs' results
-    (summaries, or the error a run ended with), in :func:`_plan`'s order."""
+def _resolve(task: Mapping) -> RunConfig | Exception:
+    """The candidate's config resolved (once), or the failure it ends with."""
+    from railmj.sim.runconfig import resolve_config
+
+    try:
+        return resolve_config(task["config"])
+    except Exception as exc:
+        if not _is_failure(exc):
+            raise
+        return exc
+
+
+def _reduce(task: Mapping, rc: RunConfig | None, results: Sequence) -> dict:
+    """A candidate's objective, constraints and feasibility from its resolved config
+    ``rc`` and its runs' results (summaries, or the error a run ended with; ``rc`` is
+    ``None`` where it could not be resolved, the error then in ``results``), in
+    :func:`_plan`'s order."""
     cfg = task["config"]
     kind = task["objective"]["kind"]
     out = {"x": list(task["x"]), "reason": "", "rms": float("nan"), "tgamma": float("nan")}
@@ -127,7 +153,7 @@ def _reduce(task: Mapping, results: Sequence) -> dict:
             raise failed
         k = 0
         if kind == "target_frf":
-            obj = _target_frf_error(cfg, task["objective"]["target"])
+            obj = _target_frf_error(cfg, rc, task["objective"]["target"])
         elif kind == "P":
             refs = task["reference"]["tracks"]
             n = len(refs)
@@ -143,9 +169,8 @@ def _reduce(task: Mapping, results: Sequence) -> dict:
             if kind == "rms":
                 obj = out["rms"]
             elif kind == "element":
-                obj = float(
-                    _get(cfg["vehicle"], _expand(task["objective"]["parameter"], _sites_of(cfg)))
-                )
+                path = _expand(task["objective"]["parameter"], _site_names(rc.vehicle))
+                obj = float(_get(cfg["vehicle"], path))
             else:  # weighted
                 terms = task["objective"]["terms"]
                 obj = sum(
@@ -161,9 +186,9 @@ def _reduce(task: Mapping, results: Sequence) -> dict:
             g = list((rms / ref - np.asarray(grid["max_ratio"])).ravel())
         if "stability" in task["constraints"]:
             spec = task["constraints"]["stability"]
-            g += [spec["min_damping"] - z for z in least_damping(cfg, spec)]
+            g += [spec["min_damping"] - z for z in least_damping(rc, spec)]
         for site, lim in task["constraints"].get("static_stiffness", {}).items():
-            g.append(_site_static(cfg, site) / lim["max"] - 1.0)
+            g.append(_site_static(rc.vehicle, site) / lim["max"] - 1.0)
         out.update(
             objective=float(obj), constraints=[float(v) for v in g], feasible=all(v <= 0 for v in g)
         )
@@ -181,7 +206,7 @@ def _reduce(task: Mapping, results: Sequence) -> dict:
     return out
 
 
-def least_damping(cfg: Mapping, spec: Mapping) -> list[float]:
+def least_damping(cfg: Mapping | RunConfig, spec: Mapping) -> list[float]:
     """The least damping ratio of the linearised vehicle over :func:`stability_speeds`,
     at each of ``spec["conicities"]`` (one value per conicity) [-]."""
     from railmj.analysis.linear import linearise, vehicle_at
@@ -189,10 +214,9 @@ def least_damping(cfg: Mapping, spec: Mapping) -> list[float]:
 
     out = []
     speeds = stability_speeds(spec)
+    rc = resolve_config(cfg)
     for lam in spec["conicities"]:
-        c = tree_copy(cfg)
-        c.setdefault("vehicle", {}).setdefault("contact", {})["conicity"] = float(lam)
-        params = resolve_config(c).vehicle
+        params = _at(rc, conicity=lam).vehicle
         z = math.inf
         for V in speeds:
             # eigenvalues only (no modes to label): as VehicleStateSpace.least_damped,
@@ -214,12 +238,11 @@ def _assess_one(task: Mapping) -> dict:
     for name, spec in task["assess"].items():
         try:
             if spec["kind"] == "stability":
+                rc = resolve_config(task["config"])
                 crit = {}
                 for lam in spec["conicities"]:
-                    c = tree_copy(task["config"])
-                    c.setdefault("vehicle", {}).setdefault("contact", {})["conicity"] = lam
                     cs = critical_speed(
-                        resolve_config(c).vehicle,
+                        _at(rc, conicity=lam).vehicle,
                         v_min=spec["step"],
                         v_max=spec["v_max"],
                         step=spec["step"],
@@ -263,8 +286,11 @@ def evaluate(task: Mapping) -> dict:
     Returns ``objective``, ``constraints`` (list, <= 0 feasible), ``feasible``,
     ``reason`` (why infeasible), ``rms`` and the physical parameter values.
     """
+    rc = _resolve(task)
+    if isinstance(rc, Exception):
+        return _reduce(task, None, [rc])
     results = []
-    for cfg, full in _plan(task):
+    for cfg, full in _plan(task, rc):
         try:
             results.append(_ride(cfg, task["method"], full=full))
         except Exception as exc:
@@ -272,7 +298,7 @@ def evaluate(task: Mapping) -> dict:
                 raise
             results.append(exc)
             break
-    return _reduce(task, results)
+    return _reduce(task, rc, results)
 
 
 def evaluate_many(tasks: Sequence[Mapping], threads: int | None = None) -> list[dict]:
@@ -282,15 +308,21 @@ def evaluate_many(tasks: Sequence[Mapping], threads: int | None = None) -> list[
 
     if not tasks or tasks[0]["method"] != "time":
         return [evaluate(t) for t in tasks]
-    plans = [_plan(t) for t in tasks]
+    rcs = [_resolve(t) for t in tasks]
+    plans = [
+        [] if isinstance(rc, Exception) else _plan(t, rc) for t, rc in zip(tasks, rcs, strict=True)
+    ]
     flat = [cfg for plan in plans for cfg, _ in plan]
     runs = simulate_many(flat, threads=threads)
     out, k = [], 0
-    for task, plan in zip(tasks, plans, strict=True):
+    for task, rc, plan in zip(tasks, rcs, plans, strict=True):
+        if isinstance(rc, Exception):
+            out.append(_reduce(task, None, [rc]))
+            continue
         results = [r if _is_failure(r) else r.summary() for r in runs[k : k + len(plan)]]
         for r in runs[k : k + len(plan)]:
             if isinstance(r, Exception) and not _is_failure(r):
                 raise r
         k += len(plan)
-        out.append(_reduce(task, results))
+        out.append(_reduce(task, rc, results))
     return out

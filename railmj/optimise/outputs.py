@@ -13,9 +13,9 @@ import numpy as np
 from railmj.core.errors import RailmjError
 from railmj.core.files import atomic_write, write_json
 from railmj.core.keys import BEST_GLOB, HISTORY, RECORDING, SEARCHES, SUMMARY
-from railmj.core.tables import to_toml
+from railmj.core.tables import to_toml, tree_copy
 from railmj.networks.layouts import collapsed_layout, layout
-from railmj.optimise.design import _expand, _sites_of, _vehicle_table, candidate_config
+from railmj.optimise.design import _expand, _sites_of, _vehicle_table
 from railmj.optimise.evaluation import PENALTY
 from railmj.optimise.job import Job, _restarts
 from railmj.optimise.specs import _unit_of
@@ -80,6 +80,7 @@ def _file_name(search_name: str) -> str:
 def _write_outputs(
     job: Job,
     states,
+    designs: Mapping[int, dict],
     reference,
     out: Path,
     wall: float,
@@ -116,7 +117,7 @@ def _write_outputs(
                 entry["binding_constraint"] = min(table, key=lambda r: r["margin"])
             if si in assessed:
                 entry["assess"] = assessed[si]
-            cfg = candidate_config(job.base, search.overrides, search.parameters, best["x"])
+            cfg = designs[si]
             table = _vehicle_table(cfg, {})
             for site, sus in table["suspension"].items():
                 if str(sus.get("layout", "")).startswith("GN"):
@@ -169,7 +170,7 @@ def _write_outputs(
     atomic_write(out / HISTORY, lambda p: p.write_text(buf.getvalue()))
     if replay and feasible:
         try:
-            _write_recording(job, states, feasible[0], out)
+            _write_recording(job, states, designs, feasible[0], out)
             summary["recording"] = RECORDING
         except RailmjError as exc:  # a replay failure must not lose the results
             summary["recording_error"] = str(exc)
@@ -238,7 +239,9 @@ def _write_search_table(job: Job, rows: Sequence[Mapping], out: Path) -> None:
     atomic_write(out / SEARCHES, lambda p: p.write_text(buf.getvalue()))
 
 
-def _write_recording(job: Job, states, best_row: Mapping, out: Path) -> None:
+def _write_recording(
+    job: Job, states, designs: Mapping[int, dict], best_row: Mapping, out: Path
+) -> None:
     from railmj.io.recording import convergence_part
     from railmj.io.run_recording import record_run
     from railmj.sim.simulate import simulate
@@ -258,8 +261,7 @@ def _write_recording(job: Job, states, best_row: Mapping, out: Path) -> None:
     padded["evaluations"] = np.arange(1, n + 1)
     conv = convergence_part(padded, x_key="evaluations")
     si = [s.name for s in job.searches].index(best_row["search"])
-    search = job.searches[si]
-    cfg = candidate_config(job.base, search.overrides, search.parameters, states[si].best["x"])
+    cfg = tree_copy(designs[si])
     sim = cfg.setdefault("simulation", {})
     sim["duration"] = min(float(sim.get("duration", 30.0)), 20.0)
     sim["settle"] = min(float(sim.get("settle", 5.0)), 0.5 * sim["duration"])

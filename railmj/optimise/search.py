@@ -361,25 +361,31 @@ def run_job(
                 continue
             states[si] = run_search(job, si, states[si], executor, reference, journal, log, clock)
             clock.finished.add(si)
-        assessed = _assess_all(job, states, executor, log)
+        designs = best_configs(job, states)
+        assessed = _assess_all(job, designs, executor, log)
         if job.assess:
             assessed[None] = ref_assess
     wall = time.perf_counter() - t0
-    return _write_outputs(job, states, reference, out, wall, replay, log, assessed)
+    return _write_outputs(job, states, designs, reference, out, wall, replay, log, assessed)
 
 
-def _assess_all(job: Job, states, executor, log) -> dict:
-    """The assessments of every search's best design (key: search index), evaluated on
-    the job's executor."""
+def best_configs(job: Job, states: Sequence[SearchState]) -> dict[int, dict]:
+    """The run config of every search's best design (key: search index; searches with
+    no feasible design left out), built once for the assessments and the outputs."""
+    return {
+        si: candidate_config(job.base, search.overrides, search.parameters, st.best["x"])
+        for si, (st, search) in enumerate(zip(states, job.searches, strict=True))
+        if st.best is not None
+    }
+
+
+def _assess_all(job: Job, designs: Mapping[int, dict], executor, log) -> dict:
+    """The assessments of every search's best design (``designs``, key: search index),
+    evaluated on the job's executor."""
     if not job.assess:
         return {}
-    keys: list = []
-    tasks = []
-    for si, (st, search) in enumerate(zip(states, job.searches, strict=True)):
-        if st.best is not None:
-            keys.append(si)
-            cfg = candidate_config(job.base, search.overrides, search.parameters, st.best["x"])
-            tasks.append({"config": cfg, "assess": job.assess})
+    keys = list(designs)
+    tasks = [{"config": designs[si], "assess": job.assess} for si in keys]
     t = time.perf_counter()
     res = executor.map(_assess_one, tasks)
     took = time.perf_counter() - t
