@@ -14,7 +14,18 @@ from railmj.assess.checks import check_row
 from railmj.assess.curve import run_curve
 from railmj.assess.friendliness import run_friendliness
 from railmj.assess.kink import run_kink
-from railmj.assess.names import ASSESSMENT, ASSESSMENT_ARRAYS, ASSESSMENT_CONFIG
+from railmj.assess.names import (
+    ASSESSMENT,
+    ASSESSMENT_ARRAYS,
+    ASSESSMENT_CONFIG,
+    CURVE_TRANSITION,
+    KINK,
+    LINEAR_STABILITY,
+    PEAK_COUNTING,
+    RIDE,
+    STABILITY,
+    TRACK_FRIENDLINESS,
+)
 from railmj.assess.plan import Plan, prepare
 from railmj.assess.ride import run_ride, speed_list
 from railmj.assess.runner import Runner
@@ -50,14 +61,14 @@ def assess(
     vmax = max(sweep)
     out: dict[str, Any] = {}
     log(f"linear stability up to {vmax:g} m/s and beyond")
-    out["linear_stability"] = runner.linear_stability(vmax)
+    out[LINEAR_STABILITY] = runner.linear_stability(vmax)
     if speeds:
         log(f"ride runs at {', '.join(f'{v:g}' for v in speeds)} m/s")
         ride = run_ride(runner, speeds, pk_speed, vmax, parts)
         if "ride" in parts:
-            out["ride"] = ride["ride"]
+            out[RIDE] = ride["ride"]
         if "peaks" in parts:
-            out["peak_counting"] = ride["peaks"] or {
+            out[PEAK_COUNTING] = ride["peaks"] or {
                 "status": "unstable",
                 "speed": pk_speed,
                 "reason": _reason(ride, pk_speed),
@@ -83,16 +94,16 @@ def assess(
                     reason,
                 )
                 stab = {"status": "unstable", "speed": vmax, "reason": reason}
-            out["stability"] = stab
+            out[STABILITY] = stab
     if "curve" in parts:
         log("curve transition")
-        out["curve_transition"] = run_curve(runner)
+        out[CURVE_TRANSITION] = run_curve(runner)
     if "kink" in parts:
         log("kink in a steady curve")
-        out["kink"] = run_kink(runner)
+        out[KINK] = run_kink(runner)
     if "friendliness" in parts:
         log("track friendliness in steady curves")
-        out["track_friendliness"] = run_friendliness(runner)
+        out[TRACK_FRIENDLINESS] = run_friendliness(runner)
     failed = [c for c in runner.checks if c["passed"] is False]
     status = "unstable" if runner.unstable else ("failed" if failed else "passed")
     result = {

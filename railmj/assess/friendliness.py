@@ -10,7 +10,15 @@ from collections.abc import Callable
 import numpy as np
 
 from railmj.assess.checks import check_row
-from railmj.assess.names import FRIENDLINESS_RADIUS, friendliness_arrays
+from railmj.assess.names import (
+    FRIENDLINESS_RADIUS,
+    RCF_DAMAGE_MEAN,
+    RCF_DAMAGE_MEAN_CHANGE,
+    SUMY_EXPECTED,
+    SUMY_TOTAL,
+    TGAMMA_MEAN_CHANGE,
+    friendliness_arrays,
+)
 from railmj.assess.plan import Plan
 from railmj.assess.runner import Runner
 from railmj.assess.settings import LEAD_IN
@@ -80,11 +88,11 @@ def steady_curve(
         **row,
         "status": "ok",
         "tgamma": dict(s[TGAMMA_PER_WHEEL]),
-        "tgamma_mean": float(s[TGAMMA_MEAN]),
+        TGAMMA_MEAN: float(s[TGAMMA_MEAN]),
         "rcf_damage": dict(s[RCF_DAMAGE_PER_WHEEL]),
-        "rcf_damage_mean": float(np.mean(list(s[RCF_DAMAGE_PER_WHEEL].values()))),
-        "sumY_total": total,
-        "sumY_expected": expected,
+        RCF_DAMAGE_MEAN: float(np.mean(list(s[RCF_DAMAGE_PER_WHEEL].values()))),
+        SUMY_TOTAL: total,
+        SUMY_EXPECTED: expected,
     }
 
 
@@ -144,8 +152,8 @@ def run_friendliness(runner: Runner) -> dict:
             row[k] = d[k]
         if d["status"] == "ok" and b["status"] == "ok":
             row["tgamma_change"] = {w: _change(d["tgamma"][w], b["tgamma"][w]) for w in d["tgamma"]}
-            row["tgamma_mean_change"] = _change(d["tgamma_mean"], b["tgamma_mean"])
-            row["rcf_damage_mean_change"] = _change(d["rcf_damage_mean"], b["rcf_damage_mean"])
+            row[TGAMMA_MEAN_CHANGE] = _change(d[TGAMMA_MEAN], b[TGAMMA_MEAN])
+            row[RCF_DAMAGE_MEAN_CHANGE] = _change(d[RCF_DAMAGE_MEAN], b[RCF_DAMAGE_MEAN])
         rows.append(row)
         where = f"{V:g} m/s, cant {1e3 * h:g} mm"
         if d["status"] != "ok":
@@ -164,22 +172,22 @@ def run_friendliness(runner: Runner) -> dict:
             check_row(
                 "friendliness",
                 f"mean Tγ, R {R:g} m",
-                d["tgamma_mean"],
+                d[TGAMMA_MEAN],
                 "N",
                 where=where,
-                default=b.get("tgamma_mean"),
-                change_percent=row.get("tgamma_mean_change"),
+                default=b.get(TGAMMA_MEAN),
+                change_percent=row.get(TGAMMA_MEAN_CHANGE),
             )
         )
         runner.checks.append(
             check_row(
                 "friendliness",
                 f"mean RCF damage index, R {R:g} m",
-                d["rcf_damage_mean"],
+                d[RCF_DAMAGE_MEAN],
                 "- per axle passage",
                 where=where,
-                default=b.get("rcf_damage_mean"),
-                change_percent=row.get("rcf_damage_mean_change"),
+                default=b.get(RCF_DAMAGE_MEAN),
+                change_percent=row.get(RCF_DAMAGE_MEAN_CHANGE),
             )
         )
     wheels = [w for ws in plan.wheelsets for w in ws["wheels"]]
@@ -204,8 +212,8 @@ def run_friendliness(runner: Runner) -> dict:
             "tgamma": "N",
             "rcf_damage": "- per axle passage",
             "tgamma_change": "%",
-            "sumY_total": "N",
-            "sumY_expected": "N",
+            SUMY_TOTAL: "N",
+            SUMY_EXPECTED: "N",
         },
     }
 

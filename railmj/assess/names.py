@@ -1,5 +1,6 @@
 """The names of an assessment's outputs, each defined once: the files of its folder, the
-arrays of ``assessment.npz`` and the quantities of its ride rows. The assessment
+arrays of ``assessment.npz``, the parts of ``assessment.json`` and the quantities of
+their rows. The assessment
 (:mod:`railmj.assess`) writes them and the report (:mod:`railmj.io.report`) reads them,
 both through the names here.
 
@@ -19,6 +20,18 @@ from railmj.core.keys import (
 )
 
 __all__ = [
+    "CURVE_TRANSITION",
+    "KINK",
+    "LINEAR_STABILITY",
+    "PEAK_COUNTING",
+    "RCF_DAMAGE_MEAN",
+    "RCF_DAMAGE_MEAN_CHANGE",
+    "RIDE",
+    "STABILITY",
+    "SUMY_EXPECTED",
+    "SUMY_TOTAL",
+    "TGAMMA_MEAN_CHANGE",
+    "TRACK_FRIENDLINESS",
     "ASSESSMENT",
     "ASSESSMENT_ARRAYS",
     "ASSESSMENT_CONFIG",
@@ -54,6 +67,34 @@ ASSESSMENT_CONFIG = "assessment_config.toml"
 """The run config as assessed, the contact decided."""
 #: the files of an assessment's output folder
 ASSESS_FILES = (ASSESSMENT, ASSESSMENT_ARRAYS, ASSESSMENT_CONFIG)
+
+# -- the parts of assessment.json
+LINEAR_STABILITY = "linear_stability"
+"""The linear critical speed and the least damping ratio against speed."""
+RIDE = "ride"
+"""The ride sweep: a row per speed, the spectrograms."""
+PEAK_COUNTING = "peak_counting"
+"""The peak counting of the lateral accelerations."""
+STABILITY = "stability"
+"""The sliding RMS of ΣY at the highest sweep speed."""
+CURVE_TRANSITION = "curve_transition"
+"""The curve-transition case."""
+KINK = "kink"
+"""The kink case."""
+TRACK_FRIENDLINESS = "track_friendliness"
+"""Tγ and the RCF damage index in steady curves, against the default vehicle."""
+
+# -- a steady curve's row (track friendliness)
+RCF_DAMAGE_MEAN = "rcf_damage_mean"
+"""The RCF damage index, mean over the wheels [- per axle passage]."""
+SUMY_TOTAL = "sumY_total"
+"""ΣY summed over the wheelsets, mean over the window [N]."""
+SUMY_EXPECTED = "sumY_expected"
+"""The steady-curving value of that sum, ``-m (V²/R - g sin c)`` [N]."""
+TGAMMA_MEAN_CHANGE = "tgamma_mean_change"
+"""The change of the mean Tγ against the default vehicle [%]."""
+RCF_DAMAGE_MEAN_CHANGE = "rcf_damage_mean_change"
+"""The change of the mean RCF damage index against the default vehicle [%]."""
 
 # -- ride rows
 RMS_LATERAL_ACCEL_LINEAR = "rms_lateral_accel_linear"

@@ -8,12 +8,24 @@ from collections.abc import Mapping
 import numpy as np
 
 from railmj.assess.names import (
+    CURVE_TRANSITION,
     FRIENDLINESS_RADIUS,
+    KINK,
+    LINEAR_STABILITY,
+    PEAK_COUNTING,
     PEAK_LEVELS,
+    RCF_DAMAGE_MEAN,
+    RCF_DAMAGE_MEAN_CHANGE,
+    RIDE,
     RIDE_SPEED,
     RMS_LATERAL_ACCEL_LINEAR,
+    STABILITY,
     STABILITY_SWEEP_SPEED,
     STABILITY_SWEEP_ZETA,
+    SUMY_EXPECTED,
+    SUMY_TOTAL,
+    TGAMMA_MEAN_CHANGE,
+    TRACK_FRIENDLINESS,
     curve_force_array,
     curve_position_array,
     friendliness_arrays,
@@ -28,6 +40,7 @@ from railmj.core.keys import (
     RMS_LATERAL_ACCEL_WD,
     RMS_VERTICAL_ACCEL,
     RMS_VERTICAL_ACCEL_WB,
+    TGAMMA_MEAN,
 )
 from railmj.io.report.page import Page, esc, finish_figure, new_fig, num, safe_name, verdict_html
 
@@ -40,7 +53,7 @@ def _unstable_note(page: Page, part: Mapping) -> bool:
 
 
 def ride_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
-    ride = a.get("ride")
+    ride = a.get(RIDE)
     if not ride:
         return
     page.h("Ride against speed")
@@ -150,7 +163,7 @@ def ride_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
 
 
 def peaks_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
-    pk = a.get("peak_counting")
+    pk = a.get(PEAK_COUNTING)
     if not pk:
         return
     page.h("Peak counting")
@@ -230,7 +243,7 @@ def _force_table(page: Page, part: Mapping) -> None:
 
 
 def curve_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
-    c = a.get("curve_transition")
+    c = a.get(CURVE_TRANSITION)
     if not c:
         return
     page.h("Curve transition")
@@ -298,7 +311,7 @@ def _curve_marks(ax, c: Mapping) -> None:
 
 
 def kink_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
-    k = a.get("kink")
+    k = a.get(KINK)
     if not k:
         return
     page.h("Kink in a steady curve")
@@ -336,8 +349,8 @@ def kink_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
 
 
 def stability_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
-    st = a.get("stability")
-    lin = a.get("linear_stability")
+    st = a.get(STABILITY)
+    lin = a.get(LINEAR_STABILITY)
     if not st and not lin:
         return
     page.h("Stability")
@@ -397,7 +410,7 @@ def stability_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
 
 
 def friendliness_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
-    fr = a.get("track_friendliness")
+    fr = a.get(TRACK_FRIENDLINESS)
     if not fr:
         return
     page.h("Track friendliness")
@@ -425,12 +438,12 @@ def friendliness_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
                 num(r["radius"], "m"),
                 num(1e3 * r["cant_height"], "mm"),
                 num(r["speed"], "m/s"),
-                num(d["tgamma_mean"], "N"),
-                num(b.get("tgamma_mean"), "N"),
-                num(r.get("tgamma_mean_change"), "%"),
-                num(d["rcf_damage_mean"]),
-                num(r.get("rcf_damage_mean_change"), "%"),
-                num(d["sumY_total"], "N") + " / " + num(d["sumY_expected"], "N"),
+                num(d[TGAMMA_MEAN], "N"),
+                num(b.get(TGAMMA_MEAN), "N"),
+                num(r.get(TGAMMA_MEAN_CHANGE), "%"),
+                num(d[RCF_DAMAGE_MEAN]),
+                num(r.get(RCF_DAMAGE_MEAN_CHANGE), "%"),
+                num(d[SUMY_TOTAL], "N") + " / " + num(d[SUMY_EXPECTED], "N"),
             ]
         )
     page.table(
