@@ -20,10 +20,15 @@ __all__ = [
     "MU_MAX",
     "NEUTRAL_RATE",
     "NU_STEEL",
+    "STANDARD_GRAVITY",
 ]
 
 GRAVITY = 9.81
 """Gravitational acceleration [m/s²] (the reference vehicles' value)."""
+
+STANDARD_GRAVITY = 9.80665
+"""Standard acceleration of gravity [m/s²], the g that accelerations in g are expressed
+in (the acceptance checks' peak levels)."""
 
 E_STEEL = 2.0e11
 """Young's modulus of wheel and rail steel [Pa]."""

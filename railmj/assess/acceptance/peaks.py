@@ -8,10 +8,11 @@ from typing import Any
 import numpy as np
 
 from railmj.assess.acceptance._inputs import _fmt, _signal
+from railmj.core.constants import STANDARD_GRAVITY
 from railmj.core.errors import ParameterError, check_finite, check_positive
 
 #: standard acceleration of gravity [m/s^2], used to express accelerations in g
-G = 9.80665
+G = STANDARD_GRAVITY
 
 
 # ----------------------------------------------------------------- peak counting
