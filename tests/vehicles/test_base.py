@@ -1,0 +1,118 @@
+"""railmj.vehicles.base: the vehicle interface every vehicle shares, against closed
+forms: a point's small-angle displacement coefficients (and the compiled model's own
+kinematics), the coordinate addresses, the fastest first-order rate, values changed in
+the compiled model, and the static wheel loads carrying the whole weight."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from railmj.core.constants import GRAVITY
+from railmj.core.errors import NetworkError, ParameterError
+from railmj.sim.runconfig import resolve_config
+from railmj.vehicles import build_vehicle
+from railmj.vehicles.base import Body, Point
+from tests.reference import two_axle as ref
+
+V = 31.0
+
+
+def _vehicle(**vehicle):
+    return build_vehicle(resolve_config({"vehicle": vehicle}).vehicle, V, 1e-3, "rk4")
+
+
+def test_body_label():
+    def body(name):
+        return Body(name, 0.0, 0.0, 1.0, (1.0, 1.0, 1.0), {})
+
+    assert body("wheelset12").label == "wheelset 12"
+    assert body("carbody").label == "carbody"
+
+
+def test_point_coefficients_small_angles():
+    """``y + dx psi - dh phi`` and ``z - dx theta + yp phi`` from the body's centre."""
+    joints = {"y": "yb", "z": "zb", "phi": "phib", "theta": "thb", "psi": "psib"}
+    b = Body("bogie1", 9.5, 0.6, 2600.0, (1.0, 1.0, 1.0), joints)
+    p = Point("floor", "bogie1", 10.5, 0.8, 1.1)
+    assert p.coefficients(b, "y") == pytest.approx({"yb": 1.0, "psib": 1.0, "phib": -0.5})
+    assert p.coefficients(b, "z") == pytest.approx({"zb": 1.0, "thb": -1.0, "phib": 0.8})
+    # a body without roll or pitch drops those terms; a zero offset drops its term
+    flat = Body("carbody", 0.0, 1.1, 1.0, (1.0, 1.0, 1.0), {"y": "yc", "psi": "psic"})
+    assert Point("c", "carbody", 0.0, 0.0, 1.1).coefficients(flat, "y") == {"yc": 1.0}
+
+
+def test_addresses_and_names_of_the_two_axle():
+    veh = _vehicle()
+    m = veh.model
+    for name in ("yc", "psic", "y1", "psi1", "y2", "psi2"):
+        jid = m.joint(name).id
+        assert veh.qadr(name) == m.jnt_qposadr[jid] and veh.dof(name) == m.jnt_dofadr[jid]
+    assert veh.vehicle_joints == ["yc", "psic", "y1", "psi1", "y2", "psi2"]
+    assert veh.wheel_names == ["front_left", "front_right", "rear_left", "rear_right"]
+    stations = {n: b.station for n, b in veh.bodies.items()}
+    assert stations == {"carbody": 0.0, "wheelset1": 4.5, "wheelset2": -4.5}  # lwx = 4.5 m
+
+
+def test_a_points_lateral_coefficients_are_the_models_kinematics():
+    """The sensor site at the carbody's centre moves by ``yc`` and a point ahead by
+    ``yc + dx psic`` (to first order in the yaw)."""
+    veh = _vehicle(points={"nose": {"body": "carbody", "x": 5.0, "y": 0.0, "z": 1.6}})
+    m, d = veh.model, mujoco.MjData(veh.model)
+    site = m.site("carbody/com").id
+    offset = np.array([5.0, 0.0, 0.0])  # the nose from the carbody's centre of mass
+
+    def nose(yc, psi):
+        d.qpos[:] = 0.0
+        d.qpos[veh.qadr("yc")], d.qpos[veh.qadr("psic")] = yc, psi
+        mujoco.mj_kinematics(m, d)
+        centre = d.site_xpos[site].copy()
+        return centre, centre + d.site_xmat[site].reshape(3, 3) @ offset
+
+    c0, n0 = nose(0.0, 0.0)
+    yc, psi = 0.004, 2e-4
+    c1, n1 = nose(yc, psi)
+    assert c1[1] - c0[1] == pytest.approx(yc, rel=1e-12)
+    coefs = veh.points["nose"].coefficients(veh.bodies["carbody"], "y")
+    assert coefs == {"yc": 1.0, "psic": 5.0}
+    want = sum(c * {"yc": yc, "psic": psi}[j] for j, c in coefs.items())
+    assert n1[1] - n0[1] == pytest.approx(want, abs=5.0 * psi**2)
+
+
+def test_fastest_rate_is_creep_or_a_series_pair():
+    """The fastest first-order rate: the wheelsets' creep decay ``max(2 f22/(V mw),
+    2 f11 e²/(V Iw))`` or a spring-damper pair's ``k/c``."""
+    p = ref.vehicle_parameters()
+    creep = max(2 * p["f22"] / (V * p["mw"]), 2 * p["f11"] * p["lwy"] ** 2 / (V * p["Iw"]))
+    assert _vehicle().fastest_rate() == pytest.approx(creep, rel=1e-12)
+    k, c = 1e8, 10.0  # k/c far above the creep rates
+    stiff = _vehicle(suspension={"lateral": {"layout": "Ly3", "Ky": 2.5e5, "k": k, "c": c}})
+    assert stiff.fastest_rate() == pytest.approx(k / c, rel=1e-12)
+
+
+def test_set_speed_and_set_site_change_the_compiled_vehicle():
+    veh = _vehicle()
+    veh.set_speed(45.0)
+    assert all(ws.contact.speed == 45.0 for ws in veh.wheelsets)
+    with pytest.raises(ParameterError, match=r"speed must be > 0 \[m/s\]"):
+        veh.set_speed(0.0)
+    veh.set_site("lateral", Ky=3.0e5)
+    assert veh.params["suspension"]["lateral"]["Ky"] == 3.0e5
+    stiff = [float(veh.model.tendon_stiffness[veh.model.tendon(t.name).id])
+             for bn in veh.site_bound["lateral"] for t in bn.handle.tendons]  # fmt: skip
+    assert stiff == [3.0e5] * 4  # one network per axle box
+    with pytest.raises(NetworkError, match=r"no suspension site 'primary'.*'lateral'"):
+        veh.set_site("primary", k=1.0)
+
+
+def test_static_wheel_loads_carry_the_whole_weight():
+    """Four-axle: the wheel loads at rest add up to the vehicle's weight and, the
+    vehicle being symmetric, left equals right; the two-axle's wheels carry N each."""
+    veh = build_vehicle(resolve_config({"vehicle": {"name": "four-axle"}}).vehicle, 30.0, 1e-3)
+    Q = veh.static_wheel_loads()
+    weight = GRAVITY * sum(b.mass for b in veh.bodies.values())
+    assert Q.shape == (4, 2)
+    assert Q.sum() == pytest.approx(weight, rel=1e-9)
+    np.testing.assert_allclose(Q[:, 0], Q[:, 1], rtol=1e-9)
+    np.testing.assert_allclose(_vehicle().static_wheel_loads(), ref.TWO_AXLE["N"], rtol=1e-15)
