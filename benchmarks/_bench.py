@@ -83,12 +83,6 @@ def print_targets(verdicts) -> bool:
     return all_met
 
 
-def exit_code(all_met: bool, argv=None) -> int:
-    """1 if ``--check`` was given and a target was missed, else 0."""
-    argv = sys.argv[1:] if argv is None else argv
-    return 1 if ("--check" in argv and not all_met) else 0
-
-
 def bare_data(m):
     """A fresh MjData of ``m`` at its keyframe (or rest), every dof moving at 1 mm/s (so
     a constraint solver iterates as in a run), for stepping with no callback."""

@@ -53,10 +53,6 @@ def box(tmp_path):
     return Sandbox(tmp_path)
 
 
-def _param(job):
-    return job["search"][0]["parameters"]
-
-
 def _set(path: str, value):
     def change(job):
         node = job
