@@ -306,11 +306,11 @@ def profile_points(contact, yr, psi, ydot, psidot, kap, dW, dM):
     """The contact points of a :class:`~railmj.contact.profile_wheelset.ProfileWheelset` at n
     states, computed by the native force code (the outputs of a run, as its callback
     computed its forces): ``(values (n, 2, 2, len(POINT_VALUES)), status (5,))``, or
-    ``None`` where the native module is not built. ``status[0]`` is non-zero where a
+    ``None`` where the native path is not available. ``status[0]`` is non-zero where a
     sample lifts a wheel (2) or leaves the table (1); the caller then takes the
     reference path, which raises with the message."""
     mod = _module()
-    if mod is None or not hasattr(mod, "profile_points"):
+    if not available() or not hasattr(mod, "profile_points"):
         return None
     ins = [np.ascontiguousarray(np.ravel(v), dtype=np.float64) for v in np.broadcast_arrays(
         yr, psi, ydot, psidot, kap, dW, dM

@@ -42,6 +42,7 @@ def match(ref_ev, sim_ev):
     return cost[r, c]
 
 
+@pytest.mark.python_path
 @pytest.mark.parametrize("layout,lat", [("Ly1", LY1), ("Ly6", LY6)])
 @pytest.mark.parametrize("V", [10.0, 20.0, 31.0])
 def test_eigenvalues_match_analytic_model(layout, lat, V):
@@ -66,6 +67,7 @@ def _ref_critical_speed(Kx=1.0e6, lam=0.2, lo=20.0, hi=80.0, tol=0.01):
     return 0.5 * (lo + hi)
 
 
+@pytest.mark.python_path
 def test_critical_speed_against_analytic_model():
     cs = critical_speed(params(), v_min=20.0, v_max=80.0, step=5.0, tol=0.01)
     assert cs.speed is not None and cs.mode.label.startswith("wheelset")

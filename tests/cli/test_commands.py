@@ -18,6 +18,7 @@ SHORT = [
 ]
 
 
+@pytest.mark.python_path
 def test_run_json_keys(tmp_path):
     r = railmj("run", "examples/ride.toml", *SHORT, "--json", "--out", str(tmp_path / "o"))
     assert r.returncode == 0, r.stderr

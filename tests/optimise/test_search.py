@@ -371,6 +371,7 @@ def test_sweep_cli():
     assert r.returncode == 2 and "--speeds" in r.stderr
 
 
+@pytest.mark.python_path
 def test_time_domain_method_agrees_with_frequency_domain():
     """The job's 'time' method evaluates candidates by simulation; on the same candidate
     it agrees with the 'frequency' method (the two-axle model is linear) within 2 %."""

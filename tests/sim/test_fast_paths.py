@@ -13,6 +13,9 @@ LY6 = {"layout": "Ly6", "Ky": 2.555e5, "k": 5e5, "c": 2.5e4, "b": 3000.0, "bp": 
 #: the fast force paths compared with the NumPy reference (the C one where it is built)
 FAST_PATHS = ["python", pytest.param("native", marks=pytest.mark.native)]
 
+#: what CI runs again without the C extension (pyproject.toml: marker python_path)
+PYTHON_PATH = pytest.mark.python_path
+
 _NUMPY_RUNS: dict = {}
 
 
@@ -24,24 +27,19 @@ def _numpy_run(cfg):
     return _NUMPY_RUNS[key]
 
 
+_RANDOM = {"kind": "random", "seed": 4, "length": 400.0}
+_CURVE = {"kind": "curve", "radius": 400.0, "cant": 0.05, "speed": 25.0,
+          "times": [0.5, 0.5, 1, 0.5]}  # fmt: skip
+_LY1 = {"layout": "Ly1", "Ky": 2.555e5, "c": 1.51e4}
+
+
 @pytest.mark.parametrize(
-    "track",
+    "track,lateral",
     [
-        {"kind": "random", "seed": 4, "length": 400.0},
-        {
-            "kind": "curve",
-            "radius": 400.0,
-            "cant": 0.05,
-            "speed": 25.0,
-            "times": [0.5, 0.5, 1, 0.5],
-        },
-    ],
-)
-@pytest.mark.parametrize(
-    "lateral",
-    [
-        {"layout": "Ly1", "Ky": 2.555e5, "c": 1.51e4},
-        LY6,
+        pytest.param(_RANDOM, _LY1, marks=PYTHON_PATH),
+        (_RANDOM, LY6),
+        (_CURVE, _LY1),
+        pytest.param(_CURVE, LY6, marks=PYTHON_PATH),
     ],
 )
 @pytest.mark.parametrize("path", FAST_PATHS)
@@ -64,7 +62,7 @@ def test_plain_float_callback_equals_numpy_path(track, lateral, path):
 @pytest.mark.parametrize(
     "track",
     [
-        {"kind": "erri-low", "seed": 2, "length": 300.0},
+        pytest.param({"kind": "erri-low", "seed": 2, "length": 300.0}, marks=PYTHON_PATH),
         {
             "kind": "curve",
             "radius": 500.0,

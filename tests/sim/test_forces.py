@@ -40,6 +40,8 @@ def _vehicle(**contact):
 
 PATHS = ["python", "numpy", pytest.param("native", marks=pytest.mark.native)]
 
+pytestmark = pytest.mark.python_path  # CI runs these again without the C extension
+
 
 def test_documented_coefficients():
     """The values quoted in docs/two_axle.md follow from its formulas."""
