@@ -133,13 +133,13 @@ class TrackTable:
         hdd = V**2 * (samp_b.curvature_ds - kcd)
         vd = V * h - L * V * kc
         vdd = V**2 * (samp_b.curvature - kc) - L * V**2 * kcd
-        cant_b = samp_b.cant * np.sign(samp_b.curvature)
-        cant_c = samp_c.cant * np.sign(samp_c.curvature)
+        cant_b = samp_b.cant
+        cant_c = samp_c.cant
         # roll reference: the cant averaged over the span, and its derivatives
         wi = np.asarray(wheel_index, dtype=int)
         s_w = s_b[:, wi]
         if roll_span > 0:
-            gcant = gsamp.cant * np.sign(gsamp.curvature)
+            gcant = gsamp.cant
             C = np.concatenate([[0.0], np.cumsum(0.5 * (gcant[1:] + gcant[:-1]) * h_grid)])
             up, dn = s_c + half, s_c - half
             cbar = (np.interp(up, grid, C) - np.interp(dn, grid, C)) / roll_span
@@ -153,18 +153,18 @@ class TrackTable:
             # the reference frame's roll rate and acceleration (bounded: the average is
             # smooth where the cant has corners)
             if roll_span > 0:
-                cup, cdn = _signed_cant(track.sample(up)), _signed_cant(track.sample(dn))
+                cup, cdn = track.sample(up).cant, track.sample(dn).cant
                 cbar_dot = V * (cup - cdn) / roll_span
-                dup, ddn = (_ds(track, x, lambda q: _signed_cant(q)) for x in (up, dn))
+                dup, ddn = (_ds(track, x, lambda q: q.cant) for x in (up, dn))
                 cbar_ddot = V**2 * (dup - ddn) / roll_span
             else:
-                cbar_dot = V * _ds(track, s_c, lambda q: _signed_cant(q))
+                cbar_dot = V * _ds(track, s_c, lambda q: q.cant)
         if vertical:
             # one pair of samples gives every rate the wheelsets' prescribed motion needs
             rates = _ds_all(track, s_w)
             zv_dot = V * rates.vertical
             cl_dot = V * rates.cross_level
-            r_dot = -(V * rates.signed_cant - cbar_dot[:, None])
+            r_dot = -(V * rates.cant - cbar_dot[:, None])
         r = -(cant_b[:, wi] - cbar[:, None])
         return cls(
             speed=V,
@@ -194,11 +194,6 @@ class TrackTable:
         )
 
 
-def _signed_cant(samp) -> np.ndarray:
-    """The cant of a :class:`TrackSample` with the curve's sign (positive: rolled left)."""
-    return samp.cant * np.sign(samp.curvature)
-
-
 def _ends(track: Track, s: np.ndarray):
     lo, hi = getattr(track, "s_range", None) or (-np.inf, np.inf)
     a = np.clip(s - _DS, lo, hi)
@@ -217,15 +212,15 @@ def _ds(track: Track, s: np.ndarray, channel) -> np.ndarray:
 class _Rates:
     vertical: np.ndarray
     cross_level: np.ndarray
-    signed_cant: np.ndarray
+    cant: np.ndarray
 
 
 def _ds_all(track: Track, s: np.ndarray) -> _Rates:
-    """d/ds of the vertical profile, cross-level and signed cant from one pair of samples."""
+    """d/ds of the vertical profile, cross-level and cant from one pair of samples."""
     a, b, width = _ends(track, s)
     sa, sb = track.sample(a), track.sample(b)
     return _Rates(
         (sb.vertical - sa.vertical) / width,
         (sb.cross_level - sa.cross_level) / width,
-        (_signed_cant(sb) - _signed_cant(sa)) / width,
+        (sb.cant - sa.cant) / width,
     )

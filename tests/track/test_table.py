@@ -137,11 +137,6 @@ def test_a_right_hand_curve_mirrors_the_left_one_in_plan():
         np.testing.assert_allclose(getattr(right, name), -getattr(left, name), atol=1e-15)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="TrackTable signs a right-hand curve's cant twice (cant * sign(curvature) of an "
-    "already signed cant, track/table.py); docs/conventions.md: cant positive rolled left",
-)
 def test_a_right_hand_curve_is_canted_to_the_right():
     """docs/conventions.md: cant positive when the track is rolled towards the left, so
     a right-hand curve's cant is negative (``Curve.sample`` gives -CANT)."""
