@@ -153,17 +153,7 @@ def _table(veh, track, dt, duration):
     return TrackTable.build(track, V, stations, wi, -stations.min(), dt, n, span)
 
 
-#: docs/conventions.md: cant positive when the track is rolled towards the left, so a
-#: right-hand curve's cant is negative (as ``Curve.sample`` gives it); TrackTable.build
-#: multiplies the sampled cant by the sign of the curvature again (railmj/track/table.py,
-#: ``cant_b = samp_b.cant * np.sign(samp_b.curvature)``), so on a right-hand curve the
-#: gravity component adds to the centrifugal load instead of balancing it
-RIGHT_CURVE_CANT = pytest.mark.xfail(
-    strict=True, reason="TrackTable signs a right-hand curve's cant twice (track/table.py)"
-)
-
-
-@pytest.mark.parametrize("radius", [1000.0, pytest.param(-1000.0, marks=RIGHT_CURVE_CANT)])
+@pytest.mark.parametrize("radius", [1000.0, -1000.0])
 def test_curving_loads_of_a_steady_curve(radius):
     """load_table on a constant curve (left or right): each body's lateral load is the
     module docstring's ``-m (V² κ - g cant)`` with κ = 1/R and the cant signed as the
