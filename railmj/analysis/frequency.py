@@ -195,7 +195,7 @@ def _prepare(config, outputs=None):
     cfg = resolve_config(config)
     sim = cfg.simulation
     V = cfg.speed
-    veh = vehicle_at(cfg.vehicle, V)
+    veh = vehicle_at(cfg.vehicle, V, data_dir=cfg.data_dir)
     names = None if outputs is None else list(outputs(veh))
     lin = linearise(veh, outputs=names)
     weak = lin.least_damped()

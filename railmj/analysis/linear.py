@@ -29,6 +29,7 @@ import math
 import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -304,8 +305,12 @@ def _signature_of(layout: str, pattern: tuple) -> str:
     return repr(make_layout(layout, **dict(pattern)).signature())
 
 
-def vehicle_at(params: Mapping, speed: float, reuse: bool = True) -> Vehicle:
-    """The compiled vehicle at ``speed`` (the time step does not enter the Jacobian).
+def vehicle_at(
+    params: Mapping, speed: float, reuse: bool = True, data_dir: str | Path | None = None
+) -> Vehicle:
+    """The compiled vehicle at ``speed`` (the time step does not enter the Jacobian);
+    ``data_dir`` is the folder of the vehicle's data file (``RunConfig.data_dir``;
+    default: the shipped vehicle's).
 
     With ``reuse``, a vehicle compiled earlier in this thread with the same parameters
     apart from the suspension element values (same simplified topologies) and the
@@ -316,8 +321,9 @@ def vehicle_at(params: Mapping, speed: float, reuse: bool = True) -> Vehicle:
     build.
     """
     if not reuse:
-        return build_vehicle(copy.deepcopy(dict(params)), speed, 1e-3, "rk4")
+        return build_vehicle(copy.deepcopy(dict(params)), speed, 1e-3, "rk4", data_dir)
     key, values = _reuse_key(params)
+    key = (key, None if data_dir is None else str(data_dir))
     cache = _cache()
     veh = cache.get(key)
     if veh is not None:
@@ -337,7 +343,7 @@ def vehicle_at(params: Mapping, speed: float, reuse: bool = True) -> Vehicle:
             return veh
         except RailmjError:
             cache.pop(key, None)
-    veh = build_vehicle(copy.deepcopy(dict(params)), speed, 1e-3, "rk4")
+    veh = build_vehicle(copy.deepcopy(dict(params)), speed, 1e-3, "rk4", data_dir)
     if len(cache) >= 4:
         cache.pop(next(iter(cache)))
     cache[key] = veh
@@ -700,12 +706,18 @@ class CriticalSpeed:
 
 
 def critical_speed(
-    params: Mapping, v_min: float = 1.0, v_max: float = 80.0, step: float = 2.0, tol: float = 0.01
+    params: Mapping,
+    v_min: float = 1.0,
+    v_max: float = 80.0,
+    step: float = 2.0,
+    tol: float = 0.01,
+    data_dir: str | Path | None = None,
 ) -> CriticalSpeed:
     """Lowest speed where the least damping ratio crosses zero: sweep, then bisection.
 
     The sweep (``step`` m/s) brackets the first sign change; bisection narrows it to
     ``tol`` m/s. Returns ``speed=None`` when no crossing lies in [v_min, v_max].
+    ``data_dir``: the folder of the vehicle's data file (``RunConfig.data_dir``).
     """
     check_positive("v_min", v_min, "m/s")
     check_positive("step", step, "m/s")
@@ -719,7 +731,7 @@ def critical_speed(
         )
 
     def zeta(V):
-        lin = linearise(vehicle_at(params, V))
+        lin = linearise(vehicle_at(params, V, data_dir=data_dir))
         mo = least_damped(lin.modes())
         return mo.damping_ratio, mo
 

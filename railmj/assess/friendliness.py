@@ -104,11 +104,7 @@ def _default_run_config(plan: Plan) -> dict | None:
     cfg = copy.deepcopy(plan.run_config)
     cfg["vehicle"] = {"name": plan.kind, "contact": copy.deepcopy(plan.params["contact"])}
     rc = resolve_config(cfg)
-
-    def strip(p):
-        return {k: v for k, v in p.items() if not k.startswith("_") and k != "file"}
-
-    if strip(rc.vehicle) == strip(plan.params):
+    if rc.vehicle == plan.params and rc.data_dir == plan.data_dir:
         return None
     return rc.to_dict()
 

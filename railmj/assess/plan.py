@@ -7,6 +7,7 @@ import copy
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -23,6 +24,7 @@ class Plan:
     run_config: dict
     settings: dict
     params: dict
+    data_dir: Path
     kind: str
     contact: dict
     flange: dict
@@ -56,8 +58,9 @@ def _contact_given(config: Mapping) -> dict:
     return given
 
 
-def flange_angle(params: Mapping) -> dict:
-    """The flange angle of Nadal's limit for a resolved vehicle table.
+def flange_angle(params: Mapping, data_dir: Path) -> dict:
+    """The flange angle of Nadal's limit for a resolved vehicle table (``data_dir``: the
+    folder of its data file, which its profiles are relative to).
 
     With profile contact: the steepest slope of the wheel profile's flange face, the
     running side of the flange between its tip and the tread (the profile's spline,
@@ -76,7 +79,7 @@ def flange_angle(params: Mapping) -> dict:
     from railmj.contact.profiles import load_profile
 
     pc = contact["profiles"]
-    wheel = load_profile(pc["wheel"], "wheel", params.get("_dir"), "vehicle.contact.profiles.wheel")
+    wheel = load_profile(pc["wheel"], "wheel", data_dir, "vehicle.contact.profiles.wheel")
     d = wheel.dense
     face = (d["y"] > wheel.flange_tip) & (d["y"] < 0.0)
     gamma = float(np.max(d["angle"][face]))
@@ -144,7 +147,7 @@ def prepare(
     rc = resolve_config(raw)
     params = rc.vehicle
     sim = rc.simulation
-    vehicle = build_vehicle(params, rc.speed, 1e-3, "rk4")
+    vehicle = build_vehicle(params, rc.speed, 1e-3, "rk4", rc.data_dir)
     track = make_track(rc.track)
     if rc.track.get("kind") in ("curve", "kink"):
         raise ConfigError(
@@ -172,7 +175,7 @@ def prepare(
         contact_info["equivalent_conicity_1mm"] = float(lg.conicity)
     else:
         contact_info.update(law=c.get("law", "linear"), conicity=float(c["conicity"]))
-    flange = flange_angle(params)
+    flange = flange_angle(params, rc.data_dir)
     tmax = _table_max_contact_angle(vehicle)
     if tmax is not None:
         flange["contact_table_max_rad"] = tmax
@@ -201,6 +204,7 @@ def prepare(
         run_config=run_config,
         settings=settings,
         params=params,
+        data_dir=rc.data_dir,
         kind=vehicle.kind,
         contact=contact_info,
         flange=flange,

@@ -35,10 +35,10 @@ from railmj.core.keys import (
 )
 
 
-def _least_damped(params: Mapping, V: float) -> dict:
+def _least_damped(params: Mapping, V: float, data_dir) -> dict:
     from railmj.analysis.linear import least_damped, linearise, vehicle_at
 
-    mo = least_damped(linearise(vehicle_at(params, V), outputs=[]).modes())
+    mo = least_damped(linearise(vehicle_at(params, V, data_dir=data_dir), outputs=[]).modes())
     return {"least_damping_ratio": float(mo.damping_ratio), "least_damped_mode": mo.label}
 
 
@@ -77,7 +77,7 @@ def run_ride(runner: Runner, speeds: Sequence[float], pk_speed: float, vmax: flo
     for V in speeds:
         settle = max(settle_d / V, settle_t)
         cfg = runner.config(plan.run_config["track"], V, settle + distance / V, settle)
-        row: dict[str, Any] = {"speed": V, **_least_damped(plan.params, V)}
+        row: dict[str, Any] = {"speed": V, **_least_damped(plan.params, V, plan.data_dir)}
         r, reason = runner.run("ride", cfg, V)
         if r is None:
             row.update(status="unstable", reason=reason)

@@ -92,7 +92,14 @@ class Runner:
         hi = 3.0 * vmax if hi == "auto" else float(hi)
         lo = 1.0
         t0 = time.perf_counter()
-        cs = critical_speed(self.plan.params, lo, hi, self.opt["critical_speed_step"], 0.05)
+        cs = critical_speed(
+            self.plan.params,
+            lo,
+            hi,
+            self.opt["critical_speed_step"],
+            0.05,
+            data_dir=self.plan.data_dir,
+        )
         self.v_crit = cs.speed
         out = {
             "critical_speed": cs.speed,

@@ -11,12 +11,12 @@ from railmj.assess.names import stability_arrays
 from railmj.assess.runner import Runner
 
 
-def _hunting_mode(params: Mapping, V: float) -> dict | None:
+def _hunting_mode(params: Mapping, V: float, data_dir) -> dict | None:
     """The least damped mode of the linearised vehicle at ``V`` whose participation in
     the wheelsets' lateral and yaw coordinates is at least 30 % (hunting), or None."""
     from railmj.analysis.linear import linearise, vehicle_at
 
-    veh = vehicle_at(params, V)
+    veh = vehicle_at(params, V, data_dir=data_dir)
     ws_coords = {j for ws in veh.wheelsets for k, j in ws.body.joints.items() if k in ("y", "psi")}
     best = None
     for mo in linearise(veh, outputs=[]).modes():
@@ -40,7 +40,7 @@ def run_stability(runner: Runner, r, m, V: float) -> dict:
     """Sliding RMS of each wheelset's ΣY at the highest sweep speed."""
     plan = runner.plan
     st = plan.settings["stability"]
-    mode = _hunting_mode(plan.params, V)
+    mode = _hunting_mode(plan.params, V, plan.data_dir)
     t = r.time[m]
     lead = plan.wheelsets[0]["name"]
     f_psd = acc.dominant_frequency(

@@ -217,7 +217,7 @@ def _cmd_modes(args) -> int:
 
     cfg, params = _vehicle_from_args(args)
     V = float(args.speed if args.speed is not None else cfg.speed)
-    lin = linearise(vehicle_at(params, V))
+    lin = linearise(vehicle_at(params, V, data_dir=cfg.data_dir))
     modes = [m for m in lin.modes() if m.eigenvalue.imag >= 0]
     if not args.all:
         modes = [
@@ -262,9 +262,9 @@ def _cmd_modes(args) -> int:
 def _cmd_critical_speed(args) -> int:
     from railmj.analysis.linear import critical_speed
 
-    _, params = _vehicle_from_args(args)
+    cfg, params = _vehicle_from_args(args)
     t0 = time.perf_counter()
-    cs = critical_speed(params, args.vmin, args.vmax, args.step, args.tol)
+    cs = critical_speed(params, args.vmin, args.vmax, args.step, args.tol, data_dir=cfg.data_dir)
     wall = time.perf_counter() - t0
     out = {
         "critical_speed": cs.speed,
@@ -498,7 +498,7 @@ def _cmd_sweep(args) -> int:
     params = cfg0.vehicle
 
     def stability(V):
-        weak = least_damped(linearise(vehicle_at(params, V)).modes())
+        weak = least_damped(linearise(vehicle_at(params, V, data_dir=cfg0.data_dir)).modes())
         return {LEAST_DAMPING_RATIO: weak.damping_ratio, LEAST_DAMPED_MODE: weak.label}
 
     rows = []

@@ -16,6 +16,7 @@ of tables whose keys are listed by their consumer (:func:`check_keys`,
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -292,7 +293,10 @@ def validate(data: Any, schema: Mapping[str, Any], where: str = "") -> dict:
                 )
                 raise ConfigError(f"{name}{f' [{unit}]' if unit else ''} is missing")
             if spec.default is not None:
-                out[key] = spec.default
+                # a list or table default is copied: the schema's own object is never
+                # handed out (a caller that changed it would change every later default)
+                d = spec.default
+                out[key] = copy.deepcopy(d) if isinstance(d, list | dict) else d
             continue
         out[key] = spec.check(name, data[key])
     return out

@@ -121,12 +121,18 @@ def tree_copy(x: Any) -> Any:
     return copy.deepcopy(x)
 
 
-def deep_merge(base: Mapping, update: Mapping) -> dict:
-    """Recursive dict merge (``update`` wins); a new tree sharing nothing with either."""
-    out = {k: tree_copy(v) for k, v in base.items() if k not in update}
+def deep_merge(base: Mapping, update: Mapping, keep_order: bool = False) -> dict:
+    """Recursive dict merge (``update`` wins); a new tree sharing nothing with either.
+
+    Keys of ``base`` not in ``update`` come first, then ``update``'s; with
+    ``keep_order`` every table keeps ``base``'s key order (new keys last)."""
+    if keep_order:
+        out = {k: tree_copy(v) for k, v in base.items()}
+    else:
+        out = {k: tree_copy(v) for k, v in base.items() if k not in update}
     for k, v in update.items():
         if isinstance(v, Mapping) and isinstance(base.get(k), Mapping):
-            out[k] = deep_merge(base[k], v)
+            out[k] = deep_merge(base[k], v, keep_order)
         else:
             out[k] = tree_copy(v)
     return out

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from railmj.core.constants import NEUTRAL_RATE
 from railmj.core.errors import ConfigError
 from railmj.core.keys import RMS_LATERAL_ACCEL, TGAMMA_MEAN
 from railmj.optimise.design import _expand, _get, _set, _site_names, _site_static
@@ -85,7 +86,7 @@ def _target_frf_error(cfg: Mapping, rc: RunConfig, target: Mapping) -> float:
 
     def H(c):
         rc = resolve_config(c)
-        veh = vehicle_at(rc.vehicle, rc.speed)
+        veh = vehicle_at(rc.vehicle, rc.speed, data_dir=rc.data_dir)
         lin = linearise(veh)
         return np.abs(lin.frf(f, [f"a_y@{veh.ride_points[0]}"])[:, 0])
 
@@ -216,13 +217,14 @@ def least_damping(cfg: Mapping | RunConfig, spec: Mapping) -> list[float]:
     speeds = stability_speeds(spec)
     rc = resolve_config(cfg)
     for lam in spec["conicities"]:
-        params = _at(rc, conicity=lam).vehicle
+        at = _at(rc, conicity=lam)
         z = math.inf
         for V in speeds:
             # eigenvalues only (no modes to label): as VehicleStateSpace.least_damped,
-            # neutral drift modes (|lambda| <= 1e-6) left out
-            lam = np.linalg.eigvals(linearise(vehicle_at(params, V), outputs=[]).A)
-            lam = lam[np.abs(lam) > 1e-6]
+            # neutral drift modes (|lambda| <= NEUTRAL_RATE) left out
+            veh = vehicle_at(at.vehicle, V, data_dir=at.data_dir)
+            lam = np.linalg.eigvals(linearise(veh, outputs=[]).A)
+            lam = lam[np.abs(lam) > NEUTRAL_RATE]
             z = min(z, float(np.min(-lam.real / np.abs(lam))))
         out.append(float(z))
     return out
@@ -243,6 +245,7 @@ def _assess_one(task: Mapping) -> dict:
                 for lam in spec["conicities"]:
                     cs = critical_speed(
                         _at(rc, conicity=lam).vehicle,
+                        data_dir=rc.data_dir,
                         v_min=spec["step"],
                         v_max=spec["v_max"],
                         step=spec["step"],

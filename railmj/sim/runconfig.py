@@ -46,7 +46,7 @@ from typing import Any
 from railmj.core.errors import ConfigError, ParameterError
 from railmj.core.schema import Choice, Int, Num, NumList, Table, Text, validate
 from railmj.core.tables import tree_copy
-from railmj.vehicles import load_vehicle_params
+from railmj.vehicles import load_vehicle
 
 __all__ = [
     "DEFAULT_SIMULATION",
@@ -94,18 +94,35 @@ DEFAULT_SIMULATION = {k: v.default for k, v in SIMULATION_SCHEMA.items()}
 
 @dataclass
 class RunConfig:
-    """A resolved run config (see the module docstring).
+    """A resolved run config (see the module docstring): every field checked, defaults
+    filled, paths absolute. A run, the linear analysis, the optimiser and the
+    assessment take it as it is; :meth:`with_changes` derives another without reading
+    any file again.
 
-    ``vehicle`` is the vehicle's full parameter table (with ``_dir``, the folder of its
-    data file), ``track`` the track table, ``simulation`` the checked simulation table
-    with defaults filled in, ``output`` the output options.
+    Attributes
+    ----------
+    vehicle : dict
+        The vehicle's parameter table, checked (every key a parameter of the vehicle).
+    track : dict
+        The track table (checked by its kind when the track is made).
+    simulation : dict
+        The ``[simulation]`` table, checked, with defaults filled in.
+    output : dict
+        The output options.
+    data_dir : Path
+        The folder of the vehicle's data file: the model file and the profiles it names
+        are relative to it.
+    vehicle_file : str or None
+        ``vehicle.file`` as given (absolute), or None for the shipped file of
+        ``vehicle.name``.
     """
 
     vehicle: dict
     track: dict
     simulation: dict
     output: dict
-    source: dict
+    data_dir: Path
+    vehicle_file: str | None = None
 
     @property
     def speed(self) -> float:
@@ -113,24 +130,43 @@ class RunConfig:
 
     def to_dict(self) -> dict:
         """The config as run, re-runnable (``config.toml`` of ``--out``)."""
-        veh = {k: v for k, v in self.vehicle.items() if not k.startswith("_")}
+        veh = tree_copy(self.vehicle)
+        if self.vehicle_file is not None:
+            veh["file"] = self.vehicle_file
         return {
             "vehicle": veh,
-            "track": copy.deepcopy(self.track),
-            "simulation": copy.deepcopy(self.simulation),
-            **({"output": copy.deepcopy(self.output)} if self.output else {}),
+            "track": tree_copy(self.track),
+            "simulation": tree_copy(self.simulation),
+            **({"output": tree_copy(self.output)} if self.output else {}),
         }
 
-    def with_changes(self, simulation: Mapping | None = None, vehicle: Mapping | None = None):
-        """A copy with simulation and/or vehicle values changed (checked again)."""
-        src = copy.deepcopy(self.to_dict())
-        if simulation:
-            src["simulation"].update(simulation)
-        if vehicle:
-            from railmj.core.tables import deep_merge
+    def with_changes(
+        self,
+        simulation: Mapping | None = None,
+        vehicle: Mapping | None = None,
+        track: Mapping | None = None,
+    ) -> RunConfig:
+        """A copy with ``simulation`` values, ``vehicle`` values (merged into the
+        vehicle table) or the ``track`` (replaced) changed, each checked again as
+        :func:`resolve_config` checks it; no file is read again."""
+        from railmj.vehicles import changed_vehicle_table
 
-            src["vehicle"] = deep_merge(src["vehicle"], vehicle)
-        return resolve_config(src)
+        sim = self.simulation
+        if simulation:
+            sim = _check_simulation({**sim, **simulation})
+        veh = self.vehicle
+        if vehicle:
+            where = self.vehicle_file or self.data_dir / "vehicle.toml"
+            veh = changed_vehicle_table(veh, vehicle, self.data_dir, where)
+        tr = self.track if track is None else _check_track(track)
+        return RunConfig(
+            tree_copy(veh) if veh is self.vehicle else veh,
+            tree_copy(tr),
+            tree_copy(sim),
+            tree_copy(self.output),
+            self.data_dir,
+            self.vehicle_file,
+        )
 
 
 _TOP = {"vehicle", "track", "simulation", "output", "method"}
@@ -197,10 +233,17 @@ def resolve_config(config: Mapping | RunConfig) -> RunConfig:
     file = veh.pop("file", None)
     if file is not None and not isinstance(file, str):
         raise ConfigError(f"vehicle.file must be a path (a string), got {file!r}")
-    params = load_vehicle_params(file, veh)
-    if file is not None:
-        params["file"] = str(file)
-    sim = validate(src.get("simulation", {}), SIMULATION_SCHEMA, "simulation.")
+    params, data_dir = load_vehicle(file, veh)
+    sim = _check_simulation(src.get("simulation", {}))
+    track = _check_track(src.get("track", {}))
+    output = validate(src.get("output", {}), OUTPUT_SCHEMA, "output.")
+    return RunConfig(params, track, sim, output, data_dir, None if file is None else str(file))
+
+
+def _check_simulation(table: Any) -> dict:
+    """The ``[simulation]`` table checked (fields, and settle, window and initial
+    displacements against each other), defaults filled."""
+    sim = validate(table, SIMULATION_SCHEMA, "simulation.")
     if sim["settle"] >= sim["duration"]:
         raise ParameterError(
             f"simulation.settle ({sim['settle']} s) must be shorter than simulation.duration "
@@ -220,9 +263,12 @@ def resolve_config(config: Mapping | RunConfig) -> RunConfig:
     sim["initial"] = {
         k: _INITIAL.check(f"simulation.initial.{k}", v) for k, v in sim["initial"].items()
     }
-    track = src.get("track", {})
+    return sim
+
+
+def _check_track(track: Any) -> dict:
+    """The track table: a table, its kind ``random`` unless given (the kind checks its
+    own keys when the track is made)."""
     if not isinstance(track, Mapping):
         raise ConfigError("track must be a table with a 'kind' (e.g. kind = \"random\")")
-    track = {"kind": "random", **track}
-    output = validate(src.get("output", {}), OUTPUT_SCHEMA, "output.")
-    return RunConfig(params, dict(track), sim, output, src)
+    return {"kind": "random", **track}

@@ -27,7 +27,10 @@ __all__ = [
     "VEHICLE_NAMES",
     "Vehicle",
     "build_vehicle",
+    "changed_vehicle_table",
+    "check_vehicle_table",
     "default_vehicle_file",
+    "load_vehicle",
     "load_vehicle_params",
     "vehicle_class",
 ]
@@ -207,28 +210,68 @@ def load_vehicle_params(
 
     ``file`` is a data file (default: the shipped file of ``name``, default
     ``two-axle``). Every value is checked for type, unit, range and finiteness;
-    errors name the key, the value and the unit. The result carries ``_dir``, the
-    folder of the data file (the model file is found relative to it).
+    errors name the key, the value and the unit. The model file and profiles the table
+    names are relative to the data file's folder: :func:`load_vehicle` also gives that
+    folder (what a vehicle is built with, ``data_dir``).
 
     An optimiser resolves thousands of candidates that differ only in the suspension's
     element values: for a call like an earlier one in all else (same file, unchanged,
     same overrides and layouts) the earlier result is copied, the new element values are
     put in and the suspension is checked again (the same check as a fresh call's).
     """
+    return load_vehicle(file, overrides, name)[0]
+
+
+def load_vehicle(
+    file: str | Path | None = None,
+    overrides: Mapping | None = None,
+    name: str | None = None,
+) -> tuple[dict, Path]:
+    """``(params, data_dir)``: :func:`load_vehicle_params`'s table and the folder of its
+    data file (absolute), which the model file and profiles are relative to."""
     key = _template_key(file, overrides, name)
     hit = _TEMPLATES.get(key) if key is not None else None
     if hit is not None:
-        cls, template = hit
+        cls, template, data_dir = hit
         params = tree_copy(template)
         for site, tab in (overrides or {}).get("suspension", {}).items():
             params["suspension"][site].update({k: v for k, v in tab.items() if k != "layout"})
         params["suspension"] = _check_suspension(cls, params["suspension"])
-        return params
-    params = _load_vehicle_params(file, overrides, name)
+        return params, data_dir
+    params, data_dir = _load_vehicle_params(file, overrides, name)
     if key is not None:
         if len(_TEMPLATES) >= _TEMPLATES_SIZE:
             _TEMPLATES.pop(next(iter(_TEMPLATES)))
-        _TEMPLATES[key] = (vehicle_class(params["name"]), tree_copy(params))
+        _TEMPLATES[key] = (vehicle_class(params["name"]), tree_copy(params), data_dir)
+    return params, data_dir
+
+
+def check_vehicle_table(table: Mapping, data_dir: Path, where: str | Path) -> dict:
+    """A vehicle table (a data file's with its overrides merged) checked against its
+    kind's schema: every value, the suspension, the points and ride points, the model
+    file (relative to ``data_dir``; ``where`` names the data file in messages)."""
+    cls = vehicle_class(table.get("name"))
+    params = validate(table, cls.SCHEMA, "vehicle.")
+    params["suspension"] = _check_suspension(cls, params["suspension"])
+    params["points"] = _check_points(params.get("points", {}))
+    ride = params.get("ride_points") or list(cls.RIDE_POINTS)
+    for p in ride:
+        if p not in params["points"]:
+            raise ConfigError(
+                f"vehicle.ride_points names {p!r}, which is not a point of the vehicle; "
+                f"its points: {sorted(params['points'])}"
+            )
+    params["ride_points"] = ride
+    model = data_dir / params["model"]
+    if not model.is_file():
+        raise DataFileNotFoundError(
+            f"vehicle.model {params['model']!r} names {str(model)!r}, which does not exist "
+            f"(it is found relative to the vehicle file {str(where)!r})"
+        )
+    shipped = default_vehicle_file(params["name"]).parent / "vehicle.xml"
+    if model.resolve() != shipped.resolve():
+        _check_model_file(model, shipped)
+    params.setdefault("inerter", {})
     return params
 
 
@@ -250,35 +293,44 @@ def _load_vehicle_params(file, overrides, name) -> dict:
             f"vehicle.name = {name!r} but the vehicle file {str(path)!r} is of vehicle "
             f"{table.get('name')!r}: give one of them"
         )
-    cls = vehicle_class(table.get("name", DEFAULT_VEHICLE) if file is None else table.get("name"))
+    kind = table.get("name", DEFAULT_VEHICLE) if file is None else table.get("name")
+    vehicle_class(kind)  # an unknown vehicle.name is refused before its values are read
     if overrides:
         table = deep_merge(table, overrides)
         _carry_layouts(table, overrides)
-    params = validate(table, cls.SCHEMA, "vehicle.")
-    params["suspension"] = _check_suspension(cls, params["suspension"])
-    params["points"] = _check_points(params.get("points", {}))
-    ride = params.get("ride_points") or list(cls.RIDE_POINTS)
-    for p in ride:
-        if p not in params["points"]:
-            raise ConfigError(
-                f"vehicle.ride_points names {p!r}, which is not a point of the vehicle; "
-                f"its points: {sorted(params['points'])}"
-            )
-    params["ride_points"] = ride
-    params["_dir"] = str(path.resolve().parent)
-    model = Path(params["_dir"]) / params["model"]
-    if not model.is_file():
-        raise DataFileNotFoundError(
-            f"vehicle.model {params['model']!r} names {str(model)!r}, which does not exist "
-            f"(it is found relative to the vehicle file {str(path)!r})"
-        )
-    shipped = default_vehicle_file(params["name"]).parent / "vehicle.xml"
-    if model.resolve() != shipped.resolve():
-        _check_model_file(model, shipped)
-    params.setdefault("inerter", {})
-    return params
+    data_dir = path.resolve().parent
+    return check_vehicle_table({**table, "name": kind}, data_dir, path), data_dir
 
 
-def build_vehicle(params: Mapping, speed: float, timestep: float, integrator: str = "rk4"):
-    """Build the vehicle of a resolved parameter table."""
-    return vehicle_class(params["name"])(params, speed, timestep, integrator)
+#: the parts of a vehicle table that :func:`changed_vehicle_table` checks on their own
+_LOCAL_PARTS = ("contact", "suspension")
+
+
+def changed_vehicle_table(
+    params: Mapping, changes: Mapping, data_dir: Path, where: str | Path
+) -> dict:
+    """A checked vehicle table with ``changes`` merged in (its key order kept) and
+    checked again: a change of only the contact or the suspension re-checks that part,
+    with the same checks a whole table gets; any other change, the whole table."""
+    table = deep_merge(params, changes, keep_order=True)
+    _carry_layouts(table, changes)
+    if not set(changes) <= set(_LOCAL_PARTS):
+        return check_vehicle_table(table, data_dir, where)
+    cls = vehicle_class(params["name"])
+    if "contact" in changes:
+        table["contact"] = validate(table["contact"], cls.SCHEMA["contact"], "vehicle.contact.")
+    if "suspension" in changes:
+        table["suspension"] = _check_suspension(cls, table["suspension"])
+    return table
+
+
+def build_vehicle(
+    params: Mapping,
+    speed: float,
+    timestep: float,
+    integrator: str = "rk4",
+    data_dir: str | Path | None = None,
+):
+    """Build the vehicle of a resolved parameter table (``data_dir``: the folder of its
+    data file, ``RunConfig.data_dir``; default the shipped vehicle's)."""
+    return vehicle_class(params["name"])(params, speed, timestep, integrator, data_dir)

@@ -215,6 +215,10 @@ class Vehicle:
         Integrator time step [s].
     integrator : str
         ``"rk4"`` (default), ``"implicitfast"``, ...
+    data_dir : str or Path, optional
+        The folder of the vehicle's data file (``RunConfig.data_dir``): the model file
+        and the profiles it names are found relative to it. Default: the shipped
+        vehicle's folder, which is right for the shipped data files only.
     """
 
     #: vehicle name (``vehicle.name`` in a run config)
@@ -226,8 +230,18 @@ class Vehicle:
     #: points whose lateral acceleration makes the ride measure (averaged)
     RIDE_POINTS: ClassVar[tuple[str, ...]] = ("cog",)
 
-    def __init__(self, params: Mapping, speed: float, timestep: float, integrator: str = "rk4"):
+    def __init__(
+        self,
+        params: Mapping,
+        speed: float,
+        timestep: float,
+        integrator: str = "rk4",
+        data_dir: str | Path | None = None,
+    ):
         self.params = copy.deepcopy(dict(params))
+        #: the folder of the vehicle's data file: its model file and profiles are found
+        #: relative to it (default: the shipped vehicle's folder)
+        self.data_dir = Path(data_dir) if data_dir is not None else mjcf_path(self.folder)
         self.speed = check_positive("speed", speed, "m/s")
         self.site_specs = {s.name: s for s in self.SITES}
         self.networks: dict[str, Network] = {
@@ -325,7 +339,7 @@ class Vehicle:
 
         c = self.params["contact"]
         pc = c["profiles"]
-        base = self.params.get("_dir")
+        base = self.data_dir
         wheel = load_profile(pc["wheel"], "wheel", base, "vehicle.contact.profiles.wheel")
         rail = load_profile(pc["rail"], "rail", base, "vehicle.contact.profiles.rail")
         geo = GeometryParameters(
@@ -368,8 +382,7 @@ class Vehicle:
 
     def model_file(self) -> Path:
         """The MJCF bodies file named by the parameter table (relative to its file)."""
-        base = Path(self.params.get("_dir") or mjcf_path(self.folder))
-        return base / self.params["model"]
+        return self.data_dir / self.params["model"]
 
     def _add(
         self,

@@ -234,3 +234,12 @@ def test_cli_type_checks_as_the_config_field():
     with pytest.raises(argparse.ArgumentTypeError, match=r"an integer \[-\]"):
         cli_type(Int(lo=1), "--seed")("1.5")
     assert cli_type(Int(lo=1), "--seed")("7") == 7
+
+
+def test_list_and_table_defaults_are_fresh_copies():
+    schema = {"window": NumList(Num("s"), default=[]), "extra": Table(default={})}
+    first = validate({}, schema)
+    first["window"].append(1.0)
+    first["extra"]["x"] = 1
+    assert validate({}, schema) == {"window": [], "extra": {}}
+    assert schema["window"].default == [] and schema["extra"].default == {}

@@ -202,8 +202,11 @@ def test_load_run_config_resolves_relative_paths_against_its_folder(tmp_path, mo
     assert cfg["track"]["path"] == str(folder.resolve() / "m.csv")
     assert cfg["simulation"] == {"duration": 2.0, "settle": 0.5, "speed": 40}
     rc = resolve_config(cfg)
-    assert rc.vehicle["file"] == cfg["vehicle"]["file"]
-    assert Path(rc.vehicle["_dir"]) == (folder / "veh").resolve()
+    assert rc.vehicle_file == cfg["vehicle"]["file"]
+    assert rc.data_dir == (folder / "veh").resolve()
+    # the vehicle table holds the vehicle's parameters only (no hidden keys)
+    assert not {"file", "_dir"} & set(rc.vehicle)
+    assert rc.to_dict()["vehicle"]["file"] == cfg["vehicle"]["file"]
     assert rc.speed == 40.0
 
 
@@ -257,3 +260,57 @@ def test_with_changes_changes_and_checks_again():
     assert rc.vehicle["carbody"]["mass"] == m0
     with pytest.raises((ConfigError, ParameterError), match=r"vehicle\.carbody\.mass"):
         rc.with_changes(vehicle={"carbody": {"mass": -5.0}})
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"simulation": {"speed": 22.4}, "vehicle": {"contact": {"conicity": 0.3}}},
+        {"vehicle": {"suspension": {"lateral": {"c": 3.0e4}}}},
+        {"vehicle": {"suspension": {"lateral": {"layout": "Ly1", "Ky": 3.0e5, "c": 1.0e4}}}},
+        {"vehicle": {"carbody": {"mass": 2.0e4}, "contact": {"mu": 0.4}}},
+        {"track": {"kind": "random", "seed": 7, "length": 900.0}},
+    ],
+)
+def test_with_changes_equals_a_fresh_resolution_of_the_changed_config(changes):
+    """with_changes re-checks only what changed, without reading files; the result must
+    be the config a fresh resolve_config of the changed table gives, key order too (the
+    order reaches config.toml)."""
+    import json
+
+    rc = resolve_config(
+        {
+            "vehicle": {
+                "suspension": {
+                    "lateral": {"layout": "Ly4", "Ky": 2.5e5, "k": 6e5, "c": 2e4, "bp": 400.0}
+                }
+            },
+            "simulation": {"duration": 3.0, "settle": 1.0},
+        }
+    )
+    derived = rc.with_changes(**changes)
+    src = rc.to_dict()
+    if "track" in changes:
+        src["track"] = changes["track"]
+    src["simulation"].update(changes.get("simulation", {}))
+    veh = changes.get("vehicle", {})
+    for part, table in veh.items():
+        if part == "suspension":
+            # a layout change starts the site again, as in a config file
+            for site, tab in table.items():
+                old = src["vehicle"]["suspension"][site]
+                src["vehicle"]["suspension"][site] = (
+                    dict(tab) if "layout" in tab else {**old, **tab}
+                )
+        else:
+            src["vehicle"][part] = {**src["vehicle"][part], **table}
+    fresh = resolve_config(src)
+    assert json.dumps(derived.to_dict()) == json.dumps(fresh.to_dict())
+    assert derived.data_dir == fresh.data_dir and derived.vehicle_file == fresh.vehicle_file
+    assert rc.to_dict() != derived.to_dict()  # the change took
+
+
+def test_with_changes_refuses_a_bad_contact_value_naming_it():
+    rc = resolve_config({})
+    with pytest.raises((ConfigError, ParameterError), match=r"vehicle\.contact\.conicity"):
+        rc.with_changes(vehicle={"contact": {"conicity": -0.1}})
