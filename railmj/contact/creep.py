@@ -19,7 +19,6 @@ import numpy as np
 
 from railmj.contact.coefficients import (
     kalker_coefficients,
-    kalker_creep_coefficients,
     seed_creep_coefficients,
 )
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
@@ -124,11 +123,6 @@ class LinearCreep(CreepLaw):
     def from_seed(cls, N, r0, scale: float = 1.0, **kwargs) -> LinearCreep:
         """The seed two-axle coefficients (:func:`seed_creep_coefficients`), f33 = 0."""
         return cls(*seed_creep_coefficients(N, r0, **kwargs), 0.0, scale=scale)
-
-    @classmethod
-    def from_ellipse(cls, a, b, G: float = G_STEEL, scale: float = 1.0) -> LinearCreep:
-        """Coefficients from the contact semi-axes (:func:`kalker_creep_coefficients`)."""
-        return cls(*kalker_creep_coefficients(a, b, G), scale=scale)
 
     def forces(self, xi_x, xi_y, phi, N=None):
         fx = -self._sf11 * xi_x

@@ -211,10 +211,6 @@ class Profile:
             self, y=-self.y[::-1], z=self.z[::-1], mirrored=not self.mirrored, flange_back=fb
         )
 
-    def with_smoothing(self, smoothing: float) -> Profile:
-        """A copy whose spline smooths noise of standard deviation ``smoothing`` [m]."""
-        return _replace(self, smoothing=float(smoothing))
-
     # -- the smooth interpolant ---------------------------------------------------------
 
     @cached_property

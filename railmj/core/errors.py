@@ -101,20 +101,15 @@ def check_finite_tree(tree, what: str, _path: str = "") -> None:
 
 # ----------------------------------------------------------------- MuJoCo's warnings
 
-_MUJOCO_WARNINGS: list[str] = []
-_MUJOCO_WARNINGS_KEPT = 20
-
 
 def _on_mujoco_warning(message: str) -> None:
-    # called by MuJoCo (from any thread, with the GIL held by the bindings)
-    _MUJOCO_WARNINGS.append(str(message).strip())
-    del _MUJOCO_WARNINGS[:-_MUJOCO_WARNINGS_KEPT]
+    """Called by MuJoCo (from any thread, with the GIL held by the bindings): the text is
+    dropped, railmj's own checks report the condition behind it."""
 
 
 def install_mujoco_warnings() -> None:
     """Route MuJoCo's warnings to railmj instead of ``MUJOCO_LOG.TXT`` in the working
-    folder and printf on stdout: they are kept (the last few, see
-    :func:`last_mujoco_warning`) and railmj's own checks turn the conditions behind them
+    folder and printf on stdout; railmj's own checks turn the conditions behind them
     (a non-finite state, a reset after a bad acceleration) into errors. A handler the
     user installed first (``mujoco.set_mju_user_warning``) is left in place."""
     import mujoco
@@ -122,8 +117,3 @@ def install_mujoco_warnings() -> None:
     current = mujoco.get_mju_user_warning()
     if current is None:
         mujoco.set_mju_user_warning(_on_mujoco_warning)
-
-
-def last_mujoco_warning() -> str | None:
-    """The text of the last MuJoCo warning railmj received, if any."""
-    return _MUJOCO_WARNINGS[-1] if _MUJOCO_WARNINGS else None

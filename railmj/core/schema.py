@@ -240,9 +240,6 @@ class Table:
         return dict(v)
 
 
-Field = Num | Int | NumList | Choice | Text | Names | Flag | Table
-
-
 def cli_type(spec: Num | Int, option: str):
     """An argparse ``type=`` for a command-line number checked by ``spec`` (the same
     check as the config field): ``--duration nan`` is refused with the option, the

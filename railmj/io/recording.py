@@ -11,9 +11,8 @@ provided:
 - :func:`convergence_part` -- optimiser convergence curves on a sequence timeline
   (``"evaluation"``, ``"generation"``, ...).
 
-:func:`write_run_recording` and :func:`write_convergence_recording` are the one-part
-shortcuts. Everything time-varying goes through ``send_columns``, so a run of 50 000
-frames is written in well under a second.
+:func:`write_run_recording` is the one-part shortcut of a run. Everything time-varying
+goes through ``send_columns``, so a run of 50 000 frames is written in well under a second.
 
 Entity layout::
 
@@ -52,7 +51,6 @@ __all__ = [
     "build_blueprint",
     "convergence_part",
     "run_part",
-    "write_convergence_recording",
     "write_recording",
     "write_run_recording",
 ]
@@ -663,24 +661,4 @@ def write_run_recording(
     part = run_part(
         times, bodies, scalars, track_centreline=track_centreline, rails=rails, units=units
     )
-    return write_recording(path, [part], meta=meta, application_id=application_id)
-
-
-def write_convergence_recording(
-    path: str | os.PathLike[str],
-    history: Mapping[str, np.ndarray],
-    x_key: str = "evaluations",
-    meta: Mapping[str, Any] | None = None,
-    *,
-    units: Mapping[str, str] | None = None,
-    application_id: str = "railmj",
-) -> Path:
-    """Write optimiser convergence curves (see :func:`convergence_part`) to ``path``.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
-    part = convergence_part(history, x_key=x_key, units=units)
     return write_recording(path, [part], meta=meta, application_id=application_id)

@@ -217,11 +217,6 @@ def layout(name: str, **values: float) -> Network:
     return spec.network(**values)
 
 
-# The eight 1k1c1b series–parallel layouts, by value-free signature.
-def _sig(net: Network):
-    return net.signature()
-
-
 _ONE = {"k": 1.0, "c": 1.0, "b": 1.0}
 _SP8 = {
     "k∥c∥b": parallel(K("k"), C("c"), B("b")),

@@ -545,10 +545,6 @@ class Network:
         """Element kind (spring, damper, inerter) of ``param``."""
         return self._kinds[param]
 
-    def unit_of(self, param: str) -> str:
-        """Unit of ``param``."""
-        return ELEMENT_UNITS[self._kinds[param]]
-
     def with_values(self, **values: float) -> Network:
         """A copy with some parameter values replaced."""
         unknown = [p for p in values if p not in self._kinds]

@@ -558,25 +558,6 @@ class BoundNetwork:
         """Recompute the model's constants after inertias changed (flywheels, nodes)."""
         self._refresh(model if model is not None else self.model)
 
-    def set_coupling(self, coupling: InerterCoupling, model: mujoco.MjModel | None = None):
-        """Change the flywheels' end coupling (radius must stay the same)."""
-        if coupling.radius != self.coupling.radius:
-            raise NetworkError(
-                f"network {self.name!r}: flywheel radius change {self.coupling.radius} m -> "
-                f"{coupling.radius} m needs a rebuild (it is a tendon coefficient)"
-            )
-        self.coupling = coupling
-        self._apply_coupling(model)
-
-    def set_node_mass(self, node_mass: float, model: mujoco.MjModel | None = None) -> None:
-        """Change the mass [kg] of the internal node bodies."""
-        m = model if model is not None else self.model
-        check_positive(f"{self.name}: node_mass", node_mass, "kg")
-        for bid in self._node_body:
-            m.body_mass[bid] = node_mass
-            m.body_inertia[bid] = [node_mass] * 3
-        self._refresh(m)
-
     def _refresh(self, m: mujoco.MjModel) -> None:
         # inertia changed: recompute invweight0 (used by the constraint regulariser);
         # a network of springs and dampers changed no inertia
@@ -606,11 +587,3 @@ class BoundNetwork:
             coupling_equivalent(m.eq_solref[e], m.eq_solimp[e], float(m.tendon_invweight0[t]))
             for t, e in zip(self._fly_tendon, self._fly_eq, strict=True)
         ]
-
-    def extension(self, data: mujoco.MjData) -> float:
-        """Port extension [m] from the terminal joints."""
-        q = data.qpos
-        return sum(
-            c * q[self.model.jnt_qposadr[self.model.joint(j).id]]
-            for j, c in self.handle.terminal.items()
-        )

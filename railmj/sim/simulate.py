@@ -364,11 +364,6 @@ class RunResult:
         vals = [np.sqrt(np.mean(self.signal(f"a_y@{p}")[m] ** 2)) for p in self.vehicle.ride_points]
         return float(np.mean(vals))
 
-    def tgamma_per_wheel(self) -> dict[str, float]:
-        """Mean Tγ of each wheel over the metrics window [N]."""
-        m = self.mask()
-        return {w: float(self.signal(f"tgamma@{w}")[m].mean()) for w in self.vehicle.wheel_names}
-
     def summary(self) -> dict[str, Any]:
         """The run's key numbers (what ``railmj run --json`` prints)."""
         m = self.mask()

@@ -103,11 +103,6 @@ class Harmonics:
     index: np.ndarray
     length: float
 
-    @property
-    def mean_square(self) -> float:
-        """``Σ amplitude² / 2``: the mean square over one period."""
-        return float(np.sum(self.amplitude**2) / 2.0)
-
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Value and slope d/ds at flat positions ``s`` [m], summed directly."""
         s = np.asarray(s, dtype=float)

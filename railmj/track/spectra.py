@@ -32,11 +32,6 @@ PsdFunction = Callable[[np.ndarray], np.ndarray]
 
 #: Irregularity channels in a fixed order (also fixes the per-channel seed index).
 CHANNELS = ("lateral", "vertical", "gauge", "cross_level")
-#: SI unit of each channel.
-CHANNEL_UNITS = MappingProxyType(
-    {"lateral": "m", "vertical": "m", "gauge": "m", "cross_level": "rad"}
-)
-
 # --- the seed's random lateral track --------------------------------------------------
 #: Roughness coefficient Al [m] of ``S(fs) = Al / fs²`` (fs in cycles/m).
 SEED_AL = 1.886e-9

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -88,23 +88,6 @@ class Point:
     station: float
     lateral: float
     height: float
-
-    def coefficients(self, body: Body, direction: str) -> dict[str, float]:
-        """Joint coefficients of the point's displacement (small angles).
-
-        ``direction`` ``"y"``: ``y + dx psi - dh phi``; ``"z"``: ``z - dx theta + yp phi``
-        (``dx``, ``dh`` the point's offset from the body's centre of mass).
-        """
-        dx = self.station - body.station
-        dh = self.height - body.height
-        j = body.joints
-        if direction == "y":
-            terms = (("y", 1.0), ("psi", dx), ("phi", -dh))
-        elif direction == "z":
-            terms = (("z", 1.0), ("theta", -dx), ("phi", self.lateral))
-        else:  # pragma: no cover - internal use only
-            raise ValueError(direction)
-        return {j[k]: c for k, c in terms if k in j and c != 0.0}
 
 
 @dataclass
@@ -475,12 +458,6 @@ class Vehicle:
         return out
 
     # -- changing values in place ------------------------------------------------------
-
-    def set_speed(self, speed: float) -> None:
-        """Change the forward speed [m/s]: only the contact models depend on it."""
-        self.speed = check_positive("speed", speed, "m/s")
-        for ws in self.wheelsets:
-            ws.contact = replace(ws.contact, speed=self.speed)
 
     def set_site(self, site: str, **values: float) -> None:
         """Change the element values of a site's network in the compiled model (no

@@ -15,7 +15,6 @@ from railmj.io.recording import (
     RecordingPart,
     convergence_part,
     run_part,
-    write_convergence_recording,
     write_recording,
     write_run_recording,
 )
@@ -188,7 +187,8 @@ def test_convergence_recording_round_trip(tmp_path):
         "objective/current": np.linspace(2.0, 1.0, 50),
         "params/k_yaw": np.full(50, 1e6),
     }
-    out = write_convergence_recording(tmp_path / "c.rrd", history, units={"params": "N/m"})
+    part = convergence_part(history, units={"params": "N/m"})
+    out = write_recording(tmp_path / "c.rrd", [part])
     table = _temporal(out, "/convergence/objective/best")
     np.testing.assert_array_equal(_ns(table, "evaluation"), evaluations)
     np.testing.assert_array_equal(_list_column(table, "Scalars:scalars"), history["objective/best"])

@@ -66,7 +66,6 @@ def test_spring_and_damper_act_on_the_extension():
     x, xd = 0.004, -0.03
     f = -(Ky * x + c * xd)
     np.testing.assert_allclose(d.qfrc_passive, [f, -f], rtol=1e-12)
-    assert bound.extension(d) == pytest.approx(x)
 
 
 def test_a_terminal_combination_scales_the_extension():

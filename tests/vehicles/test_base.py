@@ -5,15 +5,14 @@ the compiled model, and the static wheel loads carrying the whole weight."""
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
 from railmj.core.constants import GRAVITY
-from railmj.core.errors import NetworkError, ParameterError
+from railmj.core.errors import NetworkError
 from railmj.sim.runconfig import resolve_config
 from railmj.vehicles import build_vehicle
-from railmj.vehicles.base import Body, Point
+from railmj.vehicles.base import Body
 from tests.reference import two_axle as ref
 
 V = 31.0
@@ -31,18 +30,6 @@ def test_body_label():
     assert body("carbody").label == "carbody"
 
 
-def test_point_coefficients_small_angles():
-    """``y + dx psi - dh phi`` and ``z - dx theta + yp phi`` from the body's centre."""
-    joints = {"y": "yb", "z": "zb", "phi": "phib", "theta": "thb", "psi": "psib"}
-    b = Body("bogie1", 9.5, 0.6, 2600.0, (1.0, 1.0, 1.0), joints)
-    p = Point("floor", "bogie1", 10.5, 0.8, 1.1)
-    assert p.coefficients(b, "y") == pytest.approx({"yb": 1.0, "psib": 1.0, "phib": -0.5})
-    assert p.coefficients(b, "z") == pytest.approx({"zb": 1.0, "thb": -1.0, "phib": 0.8})
-    # a body without roll or pitch drops those terms; a zero offset drops its term
-    flat = Body("carbody", 0.0, 1.1, 1.0, (1.0, 1.0, 1.0), {"y": "yc", "psi": "psic"})
-    assert Point("c", "carbody", 0.0, 0.0, 1.1).coefficients(flat, "y") == {"yc": 1.0}
-
-
 def test_addresses_and_names_of_the_two_axle():
     veh = _vehicle()
     m = veh.model
@@ -53,31 +40,6 @@ def test_addresses_and_names_of_the_two_axle():
     assert veh.wheel_names == ["front_left", "front_right", "rear_left", "rear_right"]
     stations = {n: b.station for n, b in veh.bodies.items()}
     assert stations == {"carbody": 0.0, "wheelset1": 4.5, "wheelset2": -4.5}  # lwx = 4.5 m
-
-
-def test_a_points_lateral_coefficients_are_the_models_kinematics():
-    """The sensor site at the carbody's centre moves by ``yc`` and a point ahead by
-    ``yc + dx psic`` (to first order in the yaw)."""
-    veh = _vehicle(points={"nose": {"body": "carbody", "x": 5.0, "y": 0.0, "z": 1.6}})
-    m, d = veh.model, mujoco.MjData(veh.model)
-    site = m.site("carbody/com").id
-    offset = np.array([5.0, 0.0, 0.0])  # the nose from the carbody's centre of mass
-
-    def nose(yc, psi):
-        d.qpos[:] = 0.0
-        d.qpos[veh.qadr("yc")], d.qpos[veh.qadr("psic")] = yc, psi
-        mujoco.mj_kinematics(m, d)
-        centre = d.site_xpos[site].copy()
-        return centre, centre + d.site_xmat[site].reshape(3, 3) @ offset
-
-    c0, n0 = nose(0.0, 0.0)
-    yc, psi = 0.004, 2e-4
-    c1, n1 = nose(yc, psi)
-    assert c1[1] - c0[1] == pytest.approx(yc, rel=1e-12)
-    coefs = veh.points["nose"].coefficients(veh.bodies["carbody"], "y")
-    assert coefs == {"yc": 1.0, "psic": 5.0}
-    want = sum(c * {"yc": yc, "psic": psi}[j] for j, c in coefs.items())
-    assert n1[1] - n0[1] == pytest.approx(want, abs=5.0 * psi**2)
 
 
 def test_fastest_rate_is_creep_or_a_series_pair():
@@ -91,12 +53,8 @@ def test_fastest_rate_is_creep_or_a_series_pair():
     assert stiff.fastest_rate() == pytest.approx(k / c, rel=1e-12)
 
 
-def test_set_speed_and_set_site_change_the_compiled_vehicle():
+def test_set_site_changes_the_compiled_vehicle():
     veh = _vehicle()
-    veh.set_speed(45.0)
-    assert all(ws.contact.speed == 45.0 for ws in veh.wheelsets)
-    with pytest.raises(ParameterError, match=r"speed must be > 0 \[m/s\]"):
-        veh.set_speed(0.0)
     veh.set_site("lateral", Ky=3.0e5)
     assert veh.params["suspension"]["lateral"]["Ky"] == 3.0e5
     stiff = [float(veh.model.tendon_stiffness[veh.model.tendon(t.name).id])
