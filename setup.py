@@ -5,7 +5,7 @@ its Python force path (``railmj.sim.native.available()`` says which; ``RAILMJ_NA
 switches it off where it is built).
 
 Before compiling, the C header ``railmj/sim/_native_plan.h`` is written from the table
-of ``railmj/sim/plan.py`` (the plan's slots, the tables' widths, the iteration counts),
+of ``railmj/core/native_plan.py`` (the plan's slots, the tables' widths, the iteration counts),
 so the C code and the Python code read one definition."""
 
 import runpy
@@ -17,9 +17,9 @@ HERE = Path(__file__).resolve().parent
 
 
 def write_plan_header() -> None:
-    """``railmj/sim/_native_plan.h`` from ``railmj/sim/plan.py`` (run on its own: it
+    """``railmj/sim/_native_plan.h`` from ``railmj/core/native_plan.py`` (run on its own: it
     imports nothing from railmj), rewritten only if it changed."""
-    text = runpy.run_path(str(HERE / "railmj" / "sim" / "plan.py"))["header"]()
+    text = runpy.run_path(str(HERE / "railmj" / "core" / "native_plan.py"))["header"]()
     out = HERE / "railmj" / "sim" / "_native_plan.h"
     if not out.exists() or out.read_text() != text:
         out.write_text(text)

@@ -92,7 +92,7 @@ from railmj.contact.coefficients import hertz_coefficients, kalker_coefficients
 from railmj.contact.creep import polach_constants, polach_forces
 from railmj.core.constants import E_STEEL, G_STEEL, MU_ASSESSMENT, NU_STEEL
 from railmj.core.errors import ParameterError, SimulationError
-from railmj.sim.plan import NATIVE_PARAMETERS, PASSES, POINT_FIELDS, WALL_NEWTON
+from railmj.core.native_plan import NATIVE_PARAMETERS, PASSES, POINT_FIELDS, WALL_NEWTON
 
 __all__ = [
     "LAWS", "NATIVE_PARAMETERS", "PASSES", "POINT_FIELDS", "ProfileWheelset",
@@ -103,7 +103,7 @@ LAWS = ("linear", "johnson-vermeulen", "polach", "fastsim")
 """Creep laws of the profile contact (all but ``fastsim`` on the native path too)."""
 
 # What the native force code mirrors (its constants' order, the tabulated point fields,
-# the iteration counts) is defined once, with the C plan's layout, in railmj.sim.plan:
+# the iteration counts) is defined once, with the C plan's layout, in railmj.core.native_plan:
 # NATIVE_PARAMETERS, POINT_FIELDS, PASSES, WALL_NEWTON.
 
 SMOOTHING = 1e-4

@@ -1,5 +1,5 @@
-/* Generated from railmj/sim/plan.py by setup.py: do not edit.
- * The layout of the native force code's inputs (see railmj/sim/plan.py). */
+/* Generated from railmj/core/native_plan.py by setup.py: do not edit.
+ * The layout of the native force code's inputs (see railmj/core/native_plan.py). */
 #ifndef RAILMJ_NATIVE_PLAN_H
 #define RAILMJ_NATIVE_PLAN_H
 

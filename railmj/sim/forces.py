@@ -28,8 +28,8 @@ import numpy as np
 
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
+from railmj.core.native_plan import BOX_PAR, NATIVE_PARAMETERS, STATUS, TERM, WS_IDX, WS_PAR, WS_TAB
 from railmj.sim.callbacks import NetworkControls
-from railmj.sim.plan import BOX_PAR, NATIVE_PARAMETERS, STATUS, TERM, WS_IDX, WS_PAR, WS_TAB
 from railmj.track.table import TrackTable
 
 __all__ = [
@@ -112,7 +112,7 @@ class ForceTables:
     ``ws_idx`` (nws, 4) its qpos and dof addresses ``[iy, ip, dy, dp]``, ``ws_par``
     (nws, 9) its linear contact constants ``[e, r0, lam, V, f11, f22, f23, eps, kg]`` and
     ``ws_tab`` (nhalf, 6 nws) its track columns ``[v, vd, h, hd, ya, curv]`` per stage
-    (the columns: :data:`railmj.sim.plan.WS_IDX`, ``WS_PAR``, ``WS_TAB``);
+    (the columns: :data:`railmj.core.native_plan.WS_IDX`, ``WS_PAR``, ``WS_TAB``);
     ``ctl_act``/``ctl_ten``: the spring–damper actuators and their tendons.
 
     Profile contact (:class:`railmj.contact.profile_wheelset.ProfileWheelset`): ``ws_kind``

@@ -30,7 +30,7 @@ from functools import cache
 import mujoco
 import numpy as np
 
-from railmj.sim.plan import LAYOUT, PLAN_SLOTS, POINT_VALUES, STATUS, WS_TAB
+from railmj.core.native_plan import LAYOUT, PLAN_SLOTS, POINT_VALUES, STATUS, WS_TAB
 
 __all__ = [
     "POINT_VALUES",
@@ -122,7 +122,7 @@ def _reason_unavailable() -> str | None:
         return "the C extension railmj.sim._native is not built (no C compiler at install?)"
     if getattr(_module(), "PLAN_LAYOUT", None) != LAYOUT:
         return (
-            "the built C extension's plan layout is not railmj/sim/plan.py's "
+            "the built C extension's plan layout is not railmj/core/native_plan.py's "
             '(rebuild it: pip install -e ".[dev]")'
         )
     if _time_offset() is None:
@@ -146,7 +146,7 @@ def _addr(a: np.ndarray) -> int:
 
 _DTYPES = {"double": np.float64, "int64_t": np.int64}
 
-#: the ForceTables arrays a plan points to (:data:`railmj.sim.plan.PLAN_SLOTS`):
+#: the ForceTables arrays a plan points to (:data:`railmj.core.native_plan.PLAN_SLOTS`):
 #: attribute -> (dtype, name in messages); the profile contact's node tables
 #: (``ft.prof_tab``, a list) come on top
 _PLAN_ARRAYS = {
@@ -164,7 +164,7 @@ def _plan_sources(ft) -> list:
 
 
 def _word(slot, d: mujoco.MjData, ft, kept: dict, tables: np.ndarray) -> int:
-    """The plan's word of ``slot`` (:class:`railmj.sim.plan.Slot`)."""
+    """The plan's word of ``slot`` (:class:`railmj.core.native_plan.Slot`)."""
     src = slot.source
     if src == "data":
         return d._address

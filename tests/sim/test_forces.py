@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from railmj.core.constants import GRAVITY
+from railmj.core.native_plan import WS_TAB
 from railmj.sim.forces import force_tables, installed_forces, load_table, straight_force_tables
-from railmj.sim.plan import WS_TAB
 from railmj.sim.runconfig import resolve_config
 from railmj.track.table import TrackTable
 from railmj.vehicles import build_vehicle

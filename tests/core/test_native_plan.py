@@ -1,4 +1,4 @@
-"""The native plan's layout has one definition (railmj/sim/plan.py): the C header is
+"""The native plan's layout has one definition (railmj/core/native_plan.py): the C header is
 generated from it, the C code defines none of it again, and the built extension, the
 Python plan and the force tables all follow it."""
 
@@ -7,9 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from railmj.sim import native, plan
+from railmj.core import native_plan as plan
+from railmj.sim import native
 
-SIM = Path(plan.__file__).parent
+SIM = Path(native.__file__).parent
 
 
 def test_the_c_header_is_the_one_the_table_gives():

@@ -178,8 +178,8 @@ LAYOUT = zlib.crc32(_body().encode())
 def header() -> str:
     """The C header ``railmj/sim/_native_plan.h`` of this table."""
     return (
-        "/* Generated from railmj/sim/plan.py by setup.py: do not edit.\n"
-        " * The layout of the native force code's inputs (see railmj/sim/plan.py). */\n"
+        "/* Generated from railmj/core/native_plan.py by setup.py: do not edit.\n"
+        " * The layout of the native force code's inputs (see railmj/core/native_plan.py). */\n"
         "#ifndef RAILMJ_NATIVE_PLAN_H\n#define RAILMJ_NATIVE_PLAN_H\n\n"
         f"#define PLAN_LAYOUT {LAYOUT}LL /* the plan's first word */\n"
         + _body()
