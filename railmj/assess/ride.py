@@ -28,11 +28,18 @@ from railmj.assess.settings import QUICK, SPECTROGRAM_SPEEDS
 from railmj.assess.stability import run_stability
 from railmj.core.errors import ParameterError, SimulationError
 from railmj.core.keys import (
+    POINT_RMS_A_Y,
+    POINT_RMS_A_Y_WD,
+    POINT_RMS_A_Z,
+    POINT_RMS_A_Z_WB,
     RMS_LATERAL_ACCEL,
     RMS_LATERAL_ACCEL_WD,
     RMS_VERTICAL_ACCEL,
     RMS_VERTICAL_ACCEL_WB,
 )
+
+#: what the ride rows keep of each ride point's summary
+_POINT_KEYS = (POINT_RMS_A_Y, POINT_RMS_A_Y_WD, POINT_RMS_A_Z, POINT_RMS_A_Z_WB)
 
 
 def _least_damped(params: Mapping, V: float, data_dir) -> dict:
@@ -89,7 +96,10 @@ def run_ride(runner: Runner, speeds: Sequence[float], pk_speed: float, vmax: flo
         for key in RIDE_SUMMARY:
             row[key] = s[key]
         row["points"] = {
-            p: {k: s["points"][p][k] for k in ("rms_a_y", "rms_a_y_wd", "rms_a_z", "rms_a_z_wb")}
+            p: {
+                k: s["points"][p][k]
+                for k in (POINT_RMS_A_Y, POINT_RMS_A_Y_WD, POINT_RMS_A_Z, POINT_RMS_A_Z_WB)
+            }
             for p in points
         }
         try:

@@ -11,6 +11,9 @@ from railmj.core.errors import ConfigError, ResourceError
 from railmj.core.keys import (
     LEAST_DAMPED_MODE,
     LEAST_DAMPING_RATIO,
+    POINT_PEAK_A_Y,
+    POINT_RMS_A_Y,
+    POINT_RMS_A_Z,
     RMS_LATERAL_ACCEL,
     RMS_LATERAL_ACCEL_WD,
     TGAMMA_MEAN,
@@ -56,9 +59,10 @@ def _print_summary(summary: dict, out=sys.stdout) -> None:
         file=out,
     )
     for name, p in summary["points"].items():
-        vert = f"  a_z RMS {p['rms_a_z']:.5f}" if p["rms_a_z"] else ""
+        vert = f"  a_z RMS {p[POINT_RMS_A_Z]:.5f}" if p[POINT_RMS_A_Z] else ""
         print(
-            f"    {name:<14} a_y RMS {p['rms_a_y']:.5f}  peak {p['peak_a_y']:.5f}{vert} m/s^2",
+            f"    {name:<14} a_y RMS {p[POINT_RMS_A_Y]:.5f}  "
+            f"peak {p[POINT_PEAK_A_Y]:.5f}{vert} m/s^2",
             file=out,
         )
     print(f"  mean T-gamma : {summary[TGAMMA_MEAN]:.4f} N", file=out)

@@ -19,6 +19,12 @@ __all__ = [
     "MANIFEST",
     "OPTIMISE_FILES",
     "PEAK_LATERAL_ACCEL",
+    "POINT_PEAK_A_Y",
+    "POINT_RMS_A_Y",
+    "POINT_RMS_A_Y_TRACK",
+    "POINT_RMS_A_Y_WD",
+    "POINT_RMS_A_Z",
+    "POINT_RMS_A_Z_WB",
     "RCF_DAMAGE_PER_WHEEL",
     "RECORDING",
     "RMS_LATERAL_ACCEL",
@@ -62,6 +68,20 @@ RMS_LATERAL_ACCEL_PSD = "rms_lateral_accel_psd"
 """Frequency-domain run: :data:`RMS_LATERAL_ACCEL` from the track's PSD [m/s²]."""
 RMS_LATERAL_ACCEL_WD_PSD = "rms_lateral_accel_wd_psd"
 """Frequency-domain run: :data:`RMS_LATERAL_ACCEL_WD` from the track's PSD [m/s²]."""
+
+# -- keys of each ride point's table (``points.<name>`` of the run summary)
+POINT_RMS_A_Y = "rms_a_y"
+"""Lateral acceleration r.m.s. at the point [m/s²] (body-fixed accelerometer)."""
+POINT_RMS_A_Y_WD = "rms_a_y_wd"
+"""The same, Wd-weighted [m/s²]."""
+POINT_RMS_A_Y_TRACK = "rms_a_y_track"
+"""Lateral acceleration r.m.s. in the track plane [m/s²]."""
+POINT_PEAK_A_Y = "peak_a_y"
+"""Largest lateral acceleration at the point [m/s²]."""
+POINT_RMS_A_Z = "rms_a_z"
+"""Vertical acceleration r.m.s. at the point [m/s²]."""
+POINT_RMS_A_Z_WB = "rms_a_z_wb"
+"""The same, Wb-weighted [m/s²]."""
 
 #: units of the run summary's keys (time- and frequency-domain runs alike)
 SUMMARY_UNITS = {

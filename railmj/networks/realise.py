@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from railmj.core.constants import FLYWHEEL_RADIUS
 from railmj.core.errors import ModelError, NetworkError, ParameterError, check_positive
 from railmj.networks.network import Network, PortModel
 
@@ -105,7 +106,7 @@ class InerterCoupling:
     end_stiffness: float | None = None
     end_damping: float = 0.0
     end_inertance: float | None = None
-    radius: float = 0.1
+    radius: float = FLYWHEEL_RADIUS
 
     def __post_init__(self) -> None:
         if self.end_stiffness is not None:

@@ -17,6 +17,12 @@ import numpy as np
 from railmj.contact.damage import rcf_damage
 from railmj.core.keys import (
     PEAK_LATERAL_ACCEL,
+    POINT_PEAK_A_Y,
+    POINT_RMS_A_Y,
+    POINT_RMS_A_Y_TRACK,
+    POINT_RMS_A_Y_WD,
+    POINT_RMS_A_Z,
+    POINT_RMS_A_Z_WB,
     RCF_DAMAGE_PER_WHEEL,
     RMS_LATERAL_ACCEL,
     RMS_LATERAL_ACCEL_WD,
@@ -90,13 +96,13 @@ def summarise(
     for name in vehicle.points:
         ay, ayt, az = (signals[f"{q}@{name}"] for q in ("a_y", "a_y_track", "a_z"))
         pts[name] = {
-            "rms_a_y": _rms(ay),
-            "rms_a_y_wd": weighted_rms(ay, dt, "Wd"),
-            "rms_a_y_track": _rms(ayt),
-            "peak_a_y": float(np.max(np.abs(ay))),
+            POINT_RMS_A_Y: _rms(ay),
+            POINT_RMS_A_Y_WD: weighted_rms(ay, dt, "Wd"),
+            POINT_RMS_A_Y_TRACK: _rms(ayt),
+            POINT_PEAK_A_Y: float(np.max(np.abs(ay))),
             "peak_a_y_track": float(np.max(np.abs(ayt))),
-            "rms_a_z": _rms(az),
-            "rms_a_z_wb": weighted_rms(az, dt, "Wb"),
+            POINT_RMS_A_Z: _rms(az),
+            POINT_RMS_A_Z_WB: weighted_rms(az, dt, "Wb"),
         }
     wheels = {}
     tg_mean = {}
@@ -121,11 +127,11 @@ def summarise(
     tgv = np.array(list(tg_mean.values()))
     out: dict[str, Any] = {
         "vehicle": vehicle.kind,
-        RMS_LATERAL_ACCEL: float(np.mean([pts[p]["rms_a_y"] for p in ride])),
-        RMS_LATERAL_ACCEL_WD: float(np.mean([pts[p]["rms_a_y_wd"] for p in ride])),
-        RMS_VERTICAL_ACCEL: float(np.mean([pts[p]["rms_a_z"] for p in ride])),
-        RMS_VERTICAL_ACCEL_WB: float(np.mean([pts[p]["rms_a_z_wb"] for p in ride])),
-        PEAK_LATERAL_ACCEL: float(max(pts[p]["peak_a_y"] for p in ride)),
+        RMS_LATERAL_ACCEL: float(np.mean([pts[p][POINT_RMS_A_Y] for p in ride])),
+        RMS_LATERAL_ACCEL_WD: float(np.mean([pts[p][POINT_RMS_A_Y_WD] for p in ride])),
+        RMS_VERTICAL_ACCEL: float(np.mean([pts[p][POINT_RMS_A_Z] for p in ride])),
+        RMS_VERTICAL_ACCEL_WB: float(np.mean([pts[p][POINT_RMS_A_Z_WB] for p in ride])),
+        PEAK_LATERAL_ACCEL: float(max(pts[p][POINT_PEAK_A_Y] for p in ride)),
         "ride_points": ride,
         "points": pts,
         TGAMMA_MEAN: float(tgv.mean()),

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from railmj.assess.names import ASSESSMENT
 from railmj.core.errors import ConfigError, DataFileNotFoundError
+from railmj.core.keys import SUMMARY
 from railmj.io.report.assessment import assessment_page
 from railmj.io.report.page import load_matplotlib
 from railmj.io.report.study import study_page
@@ -41,8 +42,8 @@ def build_report(folder: str | Path, out: str | Path | None = None) -> dict:
     if (d / ASSESSMENT).is_file():
         kind = "assessment"
         data = _load_json(d / ASSESSMENT, "assessment")
-    elif (d / "summary.json").is_file():
-        data = _load_json(d / "summary.json", "study summary")
+    elif (d / SUMMARY).is_file():
+        data = _load_json(d / SUMMARY, "study summary")
         if "searches" not in data:
             raise ConfigError(
                 f"{str(d / 'summary.json')!r} is not the summary of a railmj optimise study "

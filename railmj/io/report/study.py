@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from railmj.core.keys import HISTORY
 from railmj.io.report.page import (
     Page,
     cell,
@@ -107,7 +108,7 @@ def study_page(folder: Path, summary: Mapping, Figure) -> Page:
             for k, v in (r.get("stop") or {"–": None}).items()
         ],
     )
-    history = _read_history(folder / "history.csv")
+    history = _read_history(folder / HISTORY)
     if history:
         _convergence(page, history, ranked, ounit, Figure)
     best = [r for r in ranked if r.get("feasible") and r.get("parameters")]
