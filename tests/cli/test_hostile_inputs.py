@@ -160,6 +160,48 @@ def test_any_csv_is_read_or_refused(tmp_path, header, rows):
     _check_read(text, tmp_path)
 
 
+_CHANNELS = ("lateral_mm", "vertical_mm", "gauge_mm", "cross_level_mrad")
+
+
+@settings(max_examples=100, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+@given(
+    channels=st.lists(st.sampled_from(_CHANNELS), min_size=1, max_size=4, unique=True),
+    s0=st.floats(-1.0e3, 1.0e3),
+    steps=st.lists(st.floats(2.0e-3, 10.0), min_size=1, max_size=30),
+    data=st.data(),
+)
+def test_any_valid_csv_is_read_with_its_values(tmp_path, channels, s0, steps, data):
+    """The other side of the test above, which refuses almost every draw: a CSV within
+    the format's rules (s in m increasing by at least the smallest step, channels in mm
+    or mrad within the limit, any float written as Python writes it) is always read,
+    ``s`` to the bit and each channel as the double nearest to its decimal × 1e-3
+    (``fractions`` does the exact decimal arithmetic, independently of the reader)."""
+    from fractions import Fraction
+
+    s = np.cumsum([s0, *steps])
+    values = {
+        ch: data.draw(
+            st.lists(
+                st.floats(-MAX_IRREGULARITY, MAX_IRREGULARITY),
+                min_size=s.size,
+                max_size=s.size,
+            ),
+            label=ch,
+        )
+        for ch in channels
+    }
+    rows = [",".join([repr(float(x)), *(repr(values[ch][i]) for ch in channels)])
+            for i, x in enumerate(s)]  # fmt: skip
+    p = tmp_path / "t.csv"
+    p.write_text("\n".join([",".join(["s", *channels]), *rows]) + "\n", encoding="utf-8")
+    got_s, got = read_measured_csv(p)
+    np.testing.assert_array_equal(got_s, s)
+    for ch in channels:
+        want = [float(Fraction(repr(v)) / 1000) for v in values[ch]]
+        name = ch.rsplit("_", 1)[0]
+        np.testing.assert_array_equal(got[name], want, err_msg=ch)
+
+
 @settings(max_examples=100, deadline=None, database=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
 def test_any_mutation_of_a_valid_csv_is_read_or_refused(tmp_path, data):
