@@ -39,12 +39,12 @@ as numbers.
 
 from __future__ import annotations
 
-from railmj.assess.checks import check_row, peak_check, wheel_force_checks
+from railmj.assess.checks import peak_check, wheel_force_checks
 from railmj.assess.driver import INPUT_KEYS, assess, check_outputs_finite, write_assessment
 from railmj.assess.friendliness import steady_curve
 from railmj.assess.names import ASSESS_FILES
 from railmj.assess.plan import Plan, flange_angle, prepare
-from railmj.assess.runner import Runner
+from railmj.assess.runner import Runner, check_row
 from railmj.assess.settings import (
     DEFAULT_SPEEDS,
     FULL,

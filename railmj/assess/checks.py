@@ -5,53 +5,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from railmj.assess import acceptance as acc
 from railmj.assess.names import force_arrays
+from railmj.assess.runner import Runner, check_row
 from railmj.core.errors import ParameterError
-
-if TYPE_CHECKING:
-    from railmj.assess.runner import Runner
-
-
-def check_row(
-    group: str,
-    name: str,
-    value: float | None,
-    unit: str,
-    limit: float | None = None,
-    *,
-    bound: str = "max",
-    where: str | None = None,
-    status: str = "ok",
-    reason: str | None = None,
-    **extra,
-) -> dict:
-    """One row of the checks table. ``bound`` "max": passes when value <= limit (ratio
-    value/limit); "min": passes when value >= limit (ratio limit/value). Without a
-    limit the row is informative (passed None); without a value (an unstable design,
-    a stopped run) it fails and says why."""
-    row: dict[str, Any] = {"group": group, "name": name, "value": value, "unit": unit}
-    row["limit"] = limit
-    row["bound"] = bound if limit is not None else None
-    if value is None:
-        row.update(ratio=None, passed=False if status != "skipped" else None)
-    elif limit is None:
-        row.update(ratio=None, passed=None)
-    elif bound == "max":
-        row.update(ratio=value / limit, passed=bool(value <= limit))
-    else:
-        row.update(ratio=(limit / value) if value else math.inf, passed=bool(value >= limit))
-    row["status"] = status
-    if where is not None:
-        row["where"] = where
-    if reason is not None:
-        row["reason"] = reason
-    row.update(extra)
-    return row
 
 
 def wheel_force_checks(

@@ -10,7 +10,6 @@ from typing import Any
 import numpy as np
 
 from railmj.assess import acceptance as acc
-from railmj.assess.checks import check_row
 from railmj.assess.curve import run_curve
 from railmj.assess.friendliness import run_friendliness
 from railmj.assess.kink import run_kink
@@ -28,7 +27,7 @@ from railmj.assess.names import (
 )
 from railmj.assess.plan import Plan, prepare
 from railmj.assess.ride import run_ride, speed_list
-from railmj.assess.runner import Runner
+from railmj.assess.runner import Runner, check_row
 from railmj.assess.settings import PARTS
 from railmj.core.errors import ConfigError
 

@@ -9,7 +9,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from railmj.assess.checks import check_row
 from railmj.assess.names import (
     FRIENDLINESS_RADIUS,
     RCF_DAMAGE_MEAN,
@@ -20,7 +19,7 @@ from railmj.assess.names import (
     friendliness_arrays,
 )
 from railmj.assess.plan import Plan
-from railmj.assess.runner import Runner
+from railmj.assess.runner import Runner, check_row
 from railmj.assess.settings import LEAD_IN
 from railmj.core.keys import RCF_DAMAGE_PER_WHEEL, TGAMMA_MEAN, TGAMMA_PER_WHEEL
 

@@ -76,7 +76,7 @@ def flange_angle(params: Mapping, data_dir: Path) -> dict:
             "unit": "rad",
             "source": "70 deg: linear contact has no flange geometry",
         }
-    from railmj.contact.profiles import load_profile
+    from railmj.contact.shipped_profiles import load_profile
 
     pc = contact["profiles"]
     wheel = load_profile(pc["wheel"], "wheel", data_dir, "vehicle.contact.profiles.wheel")

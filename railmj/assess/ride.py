@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from railmj.assess import acceptance as acc
-from railmj.assess.checks import check_row, f32, peak_check
+from railmj.assess.checks import f32, peak_check
 from railmj.assess.names import (
     PEAK_LEVELS,
     RIDE_ARRAYS,
@@ -23,7 +23,7 @@ from railmj.assess.names import (
     speed_key,
 )
 from railmj.assess.plan import Plan
-from railmj.assess.runner import Runner
+from railmj.assess.runner import Runner, check_row
 from railmj.assess.settings import QUICK, SPECTROGRAM_SPEEDS
 from railmj.assess.stability import run_stability
 from railmj.core.errors import ParameterError, SimulationError

@@ -6,9 +6,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from railmj.assess import acceptance as acc
-from railmj.assess.checks import check_row, f32
+from railmj.assess.checks import f32
 from railmj.assess.names import stability_arrays
-from railmj.assess.runner import Runner
+from railmj.assess.runner import Runner, check_row
 
 
 def _hunting_mode(params: Mapping, V: float, data_dir) -> dict | None:

@@ -107,8 +107,9 @@ from railmj.optimise.executors import (
     make_executor,
     max_workers,
 )
-from railmj.optimise.job import Job, Parameter, Search, load_job
+from railmj.optimise.job import load_job
 from railmj.optimise.journal import Journal
+from railmj.optimise.model import Job, Parameter, Search
 from railmj.optimise.search import run_job, run_search
 from railmj.optimise.specs import METHODS, OBJECTIVES, stability_speeds
 

@@ -12,7 +12,7 @@ from railmj.core.tables import deep_merge, load_toml, tree_copy
 from railmj.networks.layouts import LAYOUTS, layout
 
 if TYPE_CHECKING:
-    from railmj.optimise.job import Parameter
+    from railmj.optimise.model import Parameter
 
 #: vehicle values other than suspension elements that a search may vary, with units
 _VEHICLE_UNITS = {"contact.conicity": "-", "contact.mu": "-"}

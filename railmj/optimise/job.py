@@ -4,9 +4,7 @@ read and validated by :func:`load_job` before anything is evaluated."""
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +21,7 @@ from railmj.optimise.design import (
     _vehicle_table,
     candidate_config,
 )
+from railmj.optimise.model import Job, Parameter, Search
 from railmj.optimise.specs import (
     _GRID_SCHEMA,
     METHODS,
@@ -35,79 +34,6 @@ from railmj.optimise.specs import (
     _sweep_spec,
     _unit_of,
 )
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """A searched vehicle value: dotted path under ``vehicle``, bounds, unit, scale."""
-
-    path: str
-    min: float
-    max: float
-    unit: str
-    log: bool
-    initial: float | None = None
-    limits: bool = False  # the ends of the range stand for 0 and inf (generic networks)
-
-    #: with ``limits``: normalised values below LIMIT_BAND mean 0, above 1 - LIMIT_BAND inf
-    LIMIT_BAND = 0.05
-
-    def to_physical(self, u: float) -> float:
-        u = min(max(float(u), 0.0), 1.0)
-        if self.limits:
-            b = self.LIMIT_BAND
-            if u < b:
-                return 0.0
-            if u > 1.0 - b:
-                return math.inf
-            u = (u - b) / (1.0 - 2.0 * b)
-        if self.log:
-            return float(
-                math.exp(math.log(self.min) + u * (math.log(self.max) - math.log(self.min)))
-            )
-        return float(self.min + u * (self.max - self.min))
-
-    def to_unit(self, x: float) -> float:
-        if self.log:
-            u = (math.log(x) - math.log(self.min)) / (math.log(self.max) - math.log(self.min))
-        else:
-            u = (x - self.min) / (self.max - self.min)
-        if self.limits:
-            return self.LIMIT_BAND + u * (1.0 - 2.0 * self.LIMIT_BAND)
-        return u
-
-
-@dataclass
-class Search:
-    name: str
-    overrides: dict  # vehicle overrides that define the design (layout, fixed values)
-    parameters: list[Parameter]
-    static: str | None = None  # static spring set aside when naming a collapsed GN layout
-    group: str = ""  # the [[search]] it was expanded from (its name without a sweep)
-    sweep: dict = field(default_factory=dict)  # swept vehicle value -> value here
-    seed: int | None = None  # this search's CMA-ES seed (default: the job's cma.seed)
-    restarts: int | None = None  # this search's restarts (default: the job's cma.restarts)
-
-
-@dataclass
-class Job:
-    """A validated job (see the module docstring)."""
-
-    name: str
-    method: str
-    objective: dict
-    base: dict
-    searches: list[Search]
-    constraints: dict
-    cma: dict
-    source: dict = field(default_factory=dict)
-    sweep: dict = field(default_factory=dict)  # path -> {"values", "unit", "label"}
-    assess: dict = field(default_factory=dict)  # name -> validated assessment spec
-
-    def resolved(self) -> dict:
-        """The job as run (defaults filled in), for ``job.toml`` in the output folder."""
-        return self.source
-
 
 _CMA_DEFAULTS = {
     "popsize": 8,

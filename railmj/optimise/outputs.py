@@ -17,7 +17,8 @@ from railmj.core.tables import to_toml, tree_copy
 from railmj.networks.layouts import collapsed_layout, layout
 from railmj.optimise.design import _expand, _sites_of, _vehicle_table
 from railmj.optimise.evaluation import PENALTY
-from railmj.optimise.job import Job, _restarts
+from railmj.optimise.job import _restarts
+from railmj.optimise.model import Job
 from railmj.optimise.specs import _unit_of
 
 

@@ -23,8 +23,9 @@ from railmj.core.tables import to_toml, tree_copy
 from railmj.optimise.design import candidate_config
 from railmj.optimise.evaluation import _assess_one, _grid_rms, _ride, evaluate
 from railmj.optimise.executors import make_executor
-from railmj.optimise.job import Job, _restarts, load_job
+from railmj.optimise.job import _restarts, load_job
 from railmj.optimise.journal import Journal
+from railmj.optimise.model import Job
 from railmj.optimise.outputs import _write_outputs
 
 

@@ -22,7 +22,7 @@ from railmj.optimise.design import (
 )
 
 if TYPE_CHECKING:
-    from railmj.optimise.job import Search
+    from railmj.optimise.model import Search
 
 OBJECTIVES = ("rms", "P", "element", "weighted", "target_frf")
 
