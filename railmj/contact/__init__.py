@@ -6,16 +6,19 @@ module                 what it holds
 ``coefficients``       Hertz's ellipse, Kalker's coefficient table, the seed model's
                        E-form coefficients
 ``creep``              creep laws: linear (full/half), Johnson–Vermeulen, Polach
-``linear``             the linear-conicity wheelset (creepages, forces, Tγ) that the
+``linear_wheelset``     the linear-conicity wheelset (creepages, forces, Tγ) that the
                        linear studies and both vehicles use; flange dead-band, Klingel
                        wavelength, gravitational stiffness
 ``damage``             Tγ, RCF damage index, USFD wear rate
-``profiles``           wheel and rail profiles: SIMPACK files and CSV, validated, with a
-                       smooth interpolant; the shipped S1002 and UIC60 (1:40)
-``geometry``           rigid contact geometry of a wheelset on two rails, tabulated and
-                       cached; EN 15302 equivalent conicity
+``profiles``           a wheel or rail profile and its smooth interpolant
+``profile_checks``     the checks on a profile's points (extent, monotonic, a flange)
+``profile_files``      reading profiles: SIMPACK ``.prw``/``.prr`` and CSV
+``shipped_profiles``   the shipped S1002 and UIC60 (1:40); a profile by name or file
+``geometry``           rigid contact geometry of a wheelset on two rails at one shift
+``tabulation``         that geometry tabulated against the lateral shift, and cached
+``conicity``           EN 15302 equivalent conicity; the linearised geometry
 ``fastsim``            Kalker's simplified theory, the contact patch at a contact point
-``report``             ``railmj contact-geometry``: tables and a plot of a profile pair
+``profile_wheelset``   the real-profile wheelset of a running vehicle (table, flange wall)
 =====================  ==============================================================
 
 Every creep force here is the force of the **rail on the wheel** (Kalker's sign:
@@ -52,11 +55,11 @@ _LAZY = {
     "contact_patch": "railmj.contact.fastsim",
     "fastsim": "railmj.contact.fastsim",
     "ContactGeometry": "railmj.contact.geometry",
-    "ContactTable": "railmj.contact.geometry",
+    "ContactTable": "railmj.contact.tabulation",
     "GeometryParameters": "railmj.contact.geometry",
-    "contact_table": "railmj.contact.geometry",
-    "equivalent_conicity": "railmj.contact.geometry",
-    "equivalent_conicity_3mm": "railmj.contact.geometry",
+    "contact_table": "railmj.contact.tabulation",
+    "equivalent_conicity": "railmj.contact.conicity",
+    "equivalent_conicity_3mm": "railmj.contact.conicity",
     "LinearWheelset": "railmj.contact.linear_wheelset",
     "contact_angle_parameter": "railmj.contact.linear_wheelset",
     "flange_force": "railmj.contact.linear_wheelset",
@@ -64,8 +67,8 @@ _LAZY = {
     "kinematic_wavelength": "railmj.contact.linear_wheelset",
     "Profile": "railmj.contact.profiles",
     "ProfileWheelset": "railmj.contact.profile_wheelset",
-    "read_profile": "railmj.contact.profiles",
-    "shipped_profile": "railmj.contact.profiles",
+    "read_profile": "railmj.contact.profile_files",
+    "shipped_profile": "railmj.contact.shipped_profiles",
 }
 
 __all__ = [

@@ -35,7 +35,7 @@ the **rail on the wheel** - ``Fx = -f11 xi_x``, ``Fy = -f22 xi_y - f23 phi``,
 ``(xi_x - phi y, xi_y + phi x)`` for rolling in +x (leading edge at ``x = +a``).
 
 :func:`contact_patch` gives the Hertz ellipse and Kalker's linear coefficients at the
-contact points of a :class:`~railmj.contact.geometry.ContactState`.
+contact points of a :class:`~railmj.contact.tabulation.ContactState`.
 """
 
 from __future__ import annotations
@@ -369,7 +369,7 @@ def contact_patch(state, N, *, E: float = E_STEEL, nu: float = NU_STEEL, G: floa
     Parameters
     ----------
     state : ContactState
-        From :meth:`railmj.contact.geometry.ContactTable.at`; its relative curvatures
+        From :meth:`railmj.contact.tabulation.ContactTable.at`; its relative curvatures
         ``A`` (rolling) and ``B`` (lateral) are used.
     N : float or array_like
         Normal load per wheel [N], broadcastable to ``state.A`` (shape ``(..., 2)``).

@@ -33,7 +33,7 @@ Per wheelset and integrator stage (``yr = y - ya`` its shift relative to the rai
        phi  = -s sin(gamma) / r + cos(gamma) psi'/V
 
    At small ``yr`` these are the linear model's, with ``lambda`` and ``epsilon`` the
-   table's (:meth:`~railmj.contact.geometry.ContactTable.linearised`), apart from the
+   table's (:meth:`~railmj.contact.tabulation.ContactTable.linearised`), apart from the
    ``1/cos(gamma0)`` of the tread and the yaw-rate spin.
 4. **The flange is a stiff elastic wall**, not a climbing path. Beyond the rigid
    flange onset ``y_f`` the rigid table has the wheel riding on its flange alone,
@@ -159,7 +159,7 @@ def _hertz_unit(A, B, E, nu):
 
 
 def profile_force_table(table, E: float = E_STEEL, nu: float = NU_STEEL) -> dict:
-    """The force model's table of a :class:`~railmj.contact.geometry.ContactTable` at its
+    """The force model's table of a :class:`~railmj.contact.tabulation.ContactTable` at its
     nominal gauge (see the module docstring, items 1-2): ``{"y0", "dy", "n", "points"
     (n, 2 wheels, 2 slots [tread, flange], len(POINT_FIELDS)), "nodes" (n, 72: the
     values and their PCHIP slopes times the step), "onset", "r0", "e", "gamma0"}``.
@@ -463,7 +463,7 @@ class ProfileWheelset:
         ``dW`` [N], ``dM`` [N m]: the wheelset's vertical load and roll moment beyond the
         static ones (the primary suspension's dynamic forces), shape (...).
         With ``native``, the native force code computes the points (the same operations,
-        equal to this reference to round-off: ``tests/test_profile_contact.py``), where
+        equal to this reference to round-off: ``tests/contact/test_profile_wheelset.py``), where
         it is built and handles the law; a sample it stops on (a wheel lifting, a shift
         beyond the table) is left to this reference, which raises with the message.
         """

@@ -1,6 +1,6 @@
 """Contact-geometry report of a wheel/rail profile pair, its plot and its CLI command.
 
-:func:`contact_geometry_report` tabulates the pair (:func:`~railmj.contact.geometry.
+:func:`contact_geometry_report` tabulates the pair (:func:`~railmj.contact.tabulation.
 contact_table`) and collects, as a JSON-able dict, the rolling-radius difference, the
 contact angles and roll against the lateral displacement, the flange-contact onset,
 the EN 15302 equivalent conicity against amplitude and the linearised geometry;
@@ -60,7 +60,9 @@ def resolve_profile(spec, kind: str):
     ConfigError
         A shipped profile or file of the other kind.
     """
-    from railmj.contact.profiles import SHIPPED_PROFILES, Profile, read_profile, shipped_profile
+    from railmj.contact.profile_files import read_profile
+    from railmj.contact.profiles import Profile
+    from railmj.contact.shipped_profiles import SHIPPED_PROFILES, shipped_profile
 
     if isinstance(spec, Profile):
         prof = spec
@@ -123,12 +125,9 @@ def contact_geometry_report(wheel="S1002", rail="UIC60", *, cache_dir=None, **pa
     ParameterError
         See :class:`~railmj.contact.geometry.ContactGeometry`.
     """
-    from railmj.contact.geometry import (
-        GeometryParameters,
-        contact_table,
-        equivalent_conicity,
-        equivalent_conicity_3mm,
-    )
+    from railmj.contact.conicity import equivalent_conicity, equivalent_conicity_3mm
+    from railmj.contact.geometry import GeometryParameters
+    from railmj.contact.tabulation import contact_table
 
     _GEOMETRY_KEYS = set(GeometryParameters.__dataclass_fields__)
 
@@ -445,7 +444,7 @@ def register(subparsers) -> None:
         "contact-geometry",
         help="wheel/rail contact geometry: delta-r, contact angles, roll, equivalent conicity",
     )
-    names = "S1002, UIC60"  # railmj.contact.profiles.SHIPPED_PROFILES
+    names = "S1002, UIC60"  # railmj.contact.shipped_profiles.SHIPPED_PROFILES
     p.add_argument("--wheel", default="S1002", help=f"wheel profile file (.prw/CSV) or {names}")
     p.add_argument("--rail", default="UIC60", help=f"rail profile file (.prr/CSV) or {names}")
     p.add_argument("--gauge", type=float, default=1435.0, help="track gauge [mm] (default 1435)")

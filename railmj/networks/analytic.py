@@ -2,7 +2,7 @@
 
 This is the package's own analytic reference (used by ``railmj validate`` and by the
 linear analysis); the test suite checks the simulator against a second, independently
-written reference in ``tests/analytic``.
+written reference in ``tests/reference``.
 
 A network acting on the extension ``x = u . q`` contributes ``-u F`` with
 ``F = d0 x + d1 x' + d2 x'' + C_n xi``, ``xi' = A_n xi + B_n x``

@@ -1,7 +1,7 @@
 /* railmj.sim._native: the wheel-rail force callback in C.
  *
  * The same arithmetic as the plain-float path of railmj/sim/forces.py (make_callback), in
- * the same order, so the two give identical results (tests/test_fast_paths.py); the
+ * the same order, so the two give identical results (tests/sim/test_fast_paths.py); the
  * Python code is the readable reference. Built at install time as an optional
  * extension: without a C compiler railmj uses the Python path.
  *

@@ -16,7 +16,7 @@ works on plain Python floats (RK4 calls it four times a step, and NumPy's per-ca
 overhead on arrays of two or four elements dominated the step cost); it performs the
 same floating-point operations in the same order as the NumPy reference path
 (``fast=False``, which calls :meth:`LinearWheelset.wheelset_forces`), so both give
-identical results (``tests/test_fast_paths.py``). The native path (:mod:`railmj.sim.native`,
+identical results (``tests/sim/test_fast_paths.py``). The native path (:mod:`railmj.sim.native`,
 C) reads the same :class:`ForceTables` and performs the same operations again.
 """
 

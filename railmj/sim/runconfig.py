@@ -201,7 +201,7 @@ def absolute_paths(config: Mapping, base_dir: str | Path) -> dict:
     contact = veh.get("contact") if isinstance(veh, dict) else None
     profiles = contact.get("profiles") if isinstance(contact, dict) else None
     if isinstance(profiles, dict):
-        from railmj.contact.profiles import is_shipped_name
+        from railmj.contact.shipped_profiles import is_shipped_name
 
         for key in ("wheel", "rail"):
             if not is_shipped_name(profiles.get(key)):

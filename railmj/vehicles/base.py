@@ -316,9 +316,10 @@ class Vehicle:
         """The real-profile contact (``vehicle.contact.profiles``) of one wheelset, at
         the mean static wheel load (the vehicle sets each wheelset's own static loads
         once its suspension is built: :meth:`_attach_static_loads`)."""
-        from railmj.contact.geometry import GeometryParameters, contact_table
+        from railmj.contact.geometry import GeometryParameters
         from railmj.contact.profile_wheelset import ProfileWheelset
-        from railmj.contact.profiles import load_profile
+        from railmj.contact.shipped_profiles import load_profile
+        from railmj.contact.tabulation import contact_table
 
         c = self.params["contact"]
         pc = c["profiles"]

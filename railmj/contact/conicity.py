@@ -1,0 +1,255 @@
+"""Equivalent conicity of a tabulated profile pair: EN 15302 and the linearised geometry.
+
+:func:`equivalent_conicity` follows two of EN 15302's methods (integration of the
+kinematic equation, regression of the Δr function) against the amplitude of the
+oscillation; :func:`linearised` fits the equivalent linear geometry (conicity,
+contact-angle parameter, roll coefficient) at small ``y``. Both read a
+:class:`~railmj.contact.tabulation.ContactTable`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.optimize import brentq
+
+from railmj.contact.geometry import _within
+from railmj.contact.tabulation import ContactTable
+from railmj.core.errors import ParameterError
+
+__all__ = [
+    "LinearGeometry",
+    "equivalent_conicity",
+    "equivalent_conicity_3mm",
+    "linearised",
+]
+
+
+class LinearGeometry(NamedTuple):
+    """Equivalent linear contact geometry at small ``y`` (:func:`linearised`).
+
+    Attributes
+    ----------
+    conicity : float
+        lambda in ``delta_r = 2 lambda y`` [-].
+    epsilon : float
+        Contact-angle parameter in ``gamma_L - gamma_R = 2 epsilon y / e`` [-].
+    sigma : float
+        Roll coefficient in ``roll = sigma y`` [rad/m].
+    e : float
+        Half the lateral distance between the contact points at y = 0 [m].
+    gamma0 : float
+        Contact angle at y = 0 [rad].
+    r0 : float
+        Rolling radius at y = 0 [m].
+    y_max : float
+        Largest |y| of the least-squares fit [m].
+    """
+
+    conicity: float
+    epsilon: float
+    sigma: float
+    e: float
+    gamma0: float
+    r0: float
+    y_max: float
+
+
+def linearised(table: ContactTable, y_max: float = 1e-3, gauge: float = 0.0) -> LinearGeometry:
+    """Equivalent linear geometry: least-squares slopes over ``0 < y <= y_max``.
+
+    ``lambda = sum(delta_r y) / (2 sum y²)``, ``epsilon = e sum((gamma_L -
+    gamma_R) y) / (2 sum y²)``, ``sigma = sum(roll y) / sum y²`` over the grid
+    points, and ``e`` the half distance between the contact points (in track axes)
+    at y = 0. (The functions are odd in y for a symmetric wheelset, so the fit
+    through the origin over y > 0 equals one over ±y_max.)
+
+    Parameters
+    ----------
+    table : ContactTable
+        The contact table.
+    y_max : float
+        Largest displacement of the fit [m]; at least 3 grid steps.
+    gauge : float
+        Gauge variation [m].
+
+    Returns
+    -------
+    LinearGeometry
+    """
+    step = float(table.y[1] - table.y[0])
+    y_max = _within("y_max", y_max, "m", 3 * step * (1 - 1e-9), float(table.y[-1]), scale=1e3)
+    yy = table.y[(table.y > 0.5 * step) & (table.y <= y_max * (1 + 1e-9))]
+    st = table.at(yy, gauge)
+    s0 = table.at(0.0, gauge)
+    e = 0.5 * float(s0.track_y[0] - s0.track_y[1])
+    syy = float(np.sum(yy * yy))
+    lam = float(np.sum(st.delta_r * yy)) / (2 * syy)
+    dgam = st.contact_angle[:, 0] - st.contact_angle[:, 1]
+    eps = e * float(np.sum(dgam * yy)) / (2 * syy)
+    sig = float(np.sum(st.roll * yy)) / syy
+    return LinearGeometry(
+        conicity=lam,
+        epsilon=eps,
+        sigma=sig,
+        e=e,
+        gamma0=float(s0.contact_angle[0]),
+        r0=float(s0.rolling_radius[0]),
+        y_max=float(y_max),
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# Equivalent conicity (EN 15302)
+# ---------------------------------------------------------------------------------------
+
+_EQC_METHODS = ("integration", "regression")
+
+
+def _delta_r_function(table: ContactTable, gauge: float):
+    """Δr on the table's grid at a gauge offset (piecewise linear between nodes)."""
+    return table.y, table.at(table.y, gauge).delta_r
+
+
+def _s_of(y, yg, dr, S):
+    """S(y) = integral of the piecewise-linear Δr from yg[0] (exact, piecewise quadratic)."""
+    h = yg[1] - yg[0]
+    i = np.clip(np.floor((y - yg[0]) / h).astype(int), 0, yg.size - 2)
+    t = y - yg[i]
+    slope = (dr[i + 1] - dr[i]) / h
+    return S[i] + dr[i] * t + 0.5 * slope * t * t
+
+
+def equivalent_conicity(
+    table: ContactTable, amplitudes, *, gauge: float = 0.0, method: str = "integration"
+):
+    """Equivalent conicity against the amplitude of a kinematic oscillation (EN 15302).
+
+    The wheelset is taken through a kinematic (Klingel) oscillation of lateral
+    amplitude ``A``, and ``lambda_e(A)`` is the conicity of the coned wheelset that
+    matches it. Two of EN 15302's calculation methods (EN 15302:2008+A1:2010,
+    informative annexes):
+
+    * ``"integration"`` (default; Annex B, integration of the nonlinear kinematic
+      equation ``y'' = -Δr(y) / (2 e r0)``): with ``S(y)`` the integral of Δr, the
+      turning points ``y1 < 0 < y2`` satisfy ``S(y1) = S(y2)`` and ``y2 - y1 = 2 A``;
+      the half wavelength is ``sqrt(e r0) H`` with ``H = integral dy / sqrt(S(y2) -
+      S(y))``, so Klingel's ``L = 2 pi sqrt(e r0 / lambda_e)`` gives ``lambda_e =
+      (pi / H)²``, independent of e and r0. This is the method the standard's
+      reference results (its Annex E benchmark) follow: it reproduces them to 0.001.
+    * ``"regression"`` (Annex C, linear regression of the Δr function): the
+      Δr values met by a sinusoidal motion ``y = A sin(theta)``, sampled evenly in
+      time, are fitted by a straight line ``c + 2 lambda_e y``; the slope of that fit
+      is the harmonic linearisation
+      ``lambda_e = 1/(2 pi A) integral_0^{2 pi} Δr(A sin theta) sin theta d theta``.
+
+    Both return the cone's slope for a coned wheelset (``Δr = 2 lambda y``). For a
+    nonlinear Δr they differ (the regression weights the turning points as a sinusoid
+    does; the integration follows the true, non-sinusoidal motion).
+
+    Parameters
+    ----------
+    table : ContactTable
+        The contact table (its Δr function is interpolated linearly on its grid).
+    amplitudes : float or array_like
+        Amplitudes ``A`` of the lateral oscillation [m], each in (0, y_max].
+    gauge : float
+        Gauge variation [m].
+    method : {"integration", "regression"}
+        See above.
+
+    Returns
+    -------
+    float or ndarray
+        ``lambda_e`` [-], the shape of ``amplitudes``.
+
+    Raises
+    ------
+    ParameterError
+        An amplitude outside (0, y_max], an unknown method, or (integration) a Δr
+        function with no restoring effect (no turning points).
+
+    Examples
+    --------
+    >>> from railmj.contact.shipped_profiles import shipped_profile
+    >>> from railmj.contact.tabulation import contact_table
+    >>> t = contact_table(shipped_profile("S1002"), shipped_profile("UIC60"),
+    ...                   gauge_offsets=(0.0,), y_max=2e-3)
+    >>> lam = equivalent_conicity(t, [1e-3, 2e-3])
+    >>> bool(0.0 < lam[0] < 0.5)
+    True
+    """
+    if method not in _EQC_METHODS:
+        raise ParameterError(f"method must be one of {list(_EQC_METHODS)}, got {method!r}")
+    amp = np.asarray(amplitudes, dtype=float)
+    ymax = float(table.y[-1])
+    if not np.all(np.isfinite(amp)) or np.any(amp <= 0) or np.any(amp > ymax * (1 + 1e-9)):
+        bad = amp[~(np.isfinite(amp) & (amp > 0) & (amp <= ymax * (1 + 1e-9)))]
+        raise ParameterError(
+            f"amplitude must be in (0, {1e3 * ymax:g}] mm (the table's y_max) [m], got "
+            f"{1e3 * float(bad.flat[0]):.4g} mm"
+        )
+    yg, dr = _delta_r_function(table, gauge)
+    flat = amp.ravel()
+    if method == "regression":
+        n = 4096
+        theta = (np.arange(n) + 0.5) * (2 * np.pi / n)
+        st = np.sin(theta)
+        ys = np.clip(flat[:, None] * st[None, :], yg[0], yg[-1])
+        lam = np.mean(np.interp(ys, yg, dr) * st[None, :], axis=1) / flat
+        return lam.reshape(amp.shape)[()]
+    h = yg[1] - yg[0]
+    S = np.concatenate([[0.0], np.cumsum(0.5 * (dr[1:] + dr[:-1]) * h)])
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    npan = 128
+    edges = np.linspace(-0.5 * np.pi, 0.5 * np.pi, npan + 1)
+    th = (0.5 * (edges[:-1] + edges[1:]))[:, None] + 0.5 * (edges[1] - edges[0]) * xg[None, :]
+    wt = (0.5 * (edges[1] - edges[0]) * np.broadcast_to(wg, th.shape)).ravel()
+    th = th.ravel()
+    out = np.empty(flat.size)
+    for i, a in enumerate(flat):
+
+        def f(y2, a=a):
+            return _s_of(np.array([y2]), yg, dr, S)[0] - _s_of(np.array([y2 - 2 * a]), yg, dr, S)[0]
+
+        lo, hi = max(yg[0] + 2 * a, 0.0), min(2 * a, yg[-1])
+        try:
+            y2 = brentq(f, lo, hi, xtol=1e-13) if f(lo) * f(hi) < 0 else a
+        except ValueError:  # pragma: no cover - guarded by the sign test
+            y2 = a
+        y1 = y2 - 2 * a
+        c = 0.5 * (y1 + y2)
+        s2 = _s_of(np.array([y2]), yg, dr, S)[0]
+        yy = c + a * np.sin(th)
+        diff = s2 - _s_of(yy, yg, dr, S)
+        if np.any(diff <= 0):
+            raise ParameterError(
+                f"equivalent conicity by integration: Δr gives no kinematic oscillation of "
+                f"amplitude {1e3 * a:.4g} mm (S(y) not above its turning-point value inside)"
+            )
+        H = float(np.sum(wt * a * np.cos(th) / np.sqrt(diff)))
+        out[i] = (np.pi / H) ** 2
+    return out.reshape(amp.shape)[()]
+
+
+def equivalent_conicity_3mm(
+    table: ContactTable, *, gauge: float = 0.0, method: str = "integration"
+) -> float:
+    """Equivalent conicity at 3 mm amplitude, the value EN 14363 / UK practice quote.
+
+    Parameters
+    ----------
+    table : ContactTable
+        The contact table (``y_max`` >= 3 mm).
+    gauge : float
+        Gauge variation [m].
+    method : {"integration", "regression"}
+        As in :func:`equivalent_conicity`.
+
+    Returns
+    -------
+    float
+        ``lambda_e(3 mm)`` [-].
+    """
+    return float(equivalent_conicity(table, 3e-3, gauge=gauge, method=method))
