@@ -94,7 +94,7 @@ def test_nadal_limit_uses_the_flange_angle_of_the_wheel_profile(quick):
     from the profile's own slope on a 1 µm grid between the flange tip and the tape
     circle. The assessment samples the spline every 0.02 mm of arc; at the steepest
     point the slope is stationary, so the two agree to far better than 0.01 deg."""
-    from railmj.contact.profiles import load_profile
+    from railmj.contact.shipped_profiles import load_profile
 
     w = load_profile("S1002", "wheel")
     y = np.arange(w.flange_tip + 1e-6, -1e-3, 1e-6)

@@ -17,8 +17,8 @@ from railmj.contact.coefficients import hertz_ellipse, kalker_creep_coefficients
 from railmj.contact.creep import Polach
 from railmj.contact.damage import tgamma
 from railmj.contact.fastsim import DEFAULT_NY, Fastsim, contact_patch, fastsim
-from railmj.contact.geometry import contact_table
-from railmj.contact.profiles import shipped_profile
+from railmj.contact.shipped_profiles import shipped_profile
+from railmj.contact.tabulation import contact_table
 from railmj.core.errors import ParameterError
 
 A, B, N, MU = 6e-3, 4e-3, 1e5, 0.3  # a typical tread contact [m], [m], [N], [-]

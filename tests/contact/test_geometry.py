@@ -16,37 +16,12 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from railmj.contact.geometry import (
-    ContactGeometry,
-    ContactTable,
-    GeometryParameters,
-    clear_table_cache,
-    contact_table,
-    equivalent_conicity,
-    equivalent_conicity_3mm,
-)
-from railmj.contact.profiles import Profile, shipped_profile
+from railmj.contact.conicity import equivalent_conicity
+from railmj.contact.geometry import ContactGeometry, GeometryParameters
+from railmj.contact.profiles import Profile
 from railmj.core.errors import DataFileNotFoundError, ParameterError, RailmjError
 from railmj.io.contact_geometry import contact_geometry_report, plot_contact_geometry, register
 from tests.contact.arcs import G0, R0, RR, RW, arc_profiles, with_flange
-
-
-@pytest.fixture(scope="module")
-def s1002():
-    return shipped_profile("S1002")
-
-
-@pytest.fixture(scope="module")
-def uic60():
-    return shipped_profile("UIC60")
-
-
-@pytest.fixture(scope="module")
-def table(s1002, uic60) -> ContactTable:
-    """The benchmark pair at the default parameters (gauge 1435, flange-back 1360,
-    r0 460 mm, ±15 mm at 0.1 mm, gauge offsets -3 ... +3 mm); built once, cached."""
-    return contact_table(s1002, uic60)
-
 
 # ---------------------------------------------------------------------------------------
 # Cone on a knife edge
@@ -184,34 +159,6 @@ def test_circular_arcs():
     np.testing.assert_allclose(sol["B"], 0.5 * (1 / RR - 1 / RW), rtol=1e-4)
 
 
-def test_circular_arcs_linearised():
-    """Linearising the arc equations about y = 0 (gL = g0 + d, gR = g0 - d) gives
-
-        d = y / (D [cos g0 - (r0 + Rw cos g0) sin g0 / eta]),  D = Rw - Rr,
-        eta = a + D sin g0,  phi = D sin g0 d / eta,  delta_r = 2 Rw sin g0 (d - phi),
-
-    so lambda = Rw sin g0 (1 - D sin g0 / eta) d / y, epsilon = e d / y with
-    e = a - Rr sin g0, sigma = phi / y (Wickens's circular-arc results, exact in the
-    small-y limit). The table's least-squares slopes over |y| <= 1 mm carry the next,
-    O((d)²) ~ 1e-4, terms: tolerance 2e-4 relative.
-    """
-    wheel, rail, a, kw = arc_profiles()
-    t = contact_table(wheel, rail, y_max=2e-3, gauge_offsets=(0.0,), **kw)
-    D = RW - RR
-    eta = a + D * np.sin(G0)
-    d_over_y = 1 / (D * (np.cos(G0) - (R0 + RW * np.cos(G0)) * np.sin(G0) / eta))
-    lam = RW * np.sin(G0) * (1 - D * np.sin(G0) / eta) * d_over_y
-    e = a - RR * np.sin(G0)
-    lin = t.linearised(1e-3)
-    assert lin.conicity == pytest.approx(lam, rel=2e-4)
-    assert lin.epsilon == pytest.approx(e * d_over_y, rel=2e-4)
-    assert lin.sigma == pytest.approx(D * np.sin(G0) / eta * d_over_y, rel=2e-4)
-    assert lin.e == pytest.approx(e, abs=1e-8)
-    assert lin.gamma0 == pytest.approx(G0, abs=1e-7)
-    # equivalent conicity of this nearly linear Δr tends to lambda at small amplitude
-    assert equivalent_conicity(t, 5e-4) == pytest.approx(lam, rel=2e-4)
-
-
 # ---------------------------------------------------------------------------------------
 # S1002 / UIC60 1:40, gauge 1435: the Manchester contact benchmark
 # ---------------------------------------------------------------------------------------
@@ -267,71 +214,6 @@ def test_manchester_benchmark_tread_and_flange(table):
         assert s.roll == pytest.approx(roll, rel=0.035), f"roll at {y} mm"
 
 
-def test_flange_contact_onset(table):
-    # CONTACT's benchmark run jumps to the flange between y = 6.0 and 6.5 mm.
-    onset = table.flange_onset[table.gauge_offsets == 0.0][0]
-    assert 6.0e-3 < onset < 6.5e-3
-    # Widening the gauge by dg moves each rail out by dg/2, so the flangeway clearance
-    # - and the onset - grows by dg/2; the flange geometry changes slightly with the
-    # wheelset's position on the tread, hence 2 %.
-    slope = np.diff(table.flange_onset) / np.diff(table.gauge_offsets)
-    np.testing.assert_allclose(slope, 0.5, rtol=0.02)
-    s = table.at(np.array([6.0, 6.5]) * 1e-3)
-    assert not s.flange_contact[0, 0] and s.flange_contact[1, 0]
-    assert table.flange_onset_tol[2] < onset  # within 0.05 mm happens earlier
-
-
-def test_equivalent_conicity_s1002_uic60(table):
-    """EN 15302 integration method. Reference: the same method applied to the
-    benchmark's Δr from CONTACT (above, 0.5 mm steps, odd extension) gives 0.1813 at
-    3 mm and 0.1638 at 4 mm; railmj's Δr is <= 1 % above CONTACT's on the tread, and the
-    reference's 0.5 mm sampling blurs the jump at 0.2 mm, so 0.005 (the standard's own
-    acceptance band is +-min(0.05, 0.5 lambda_e)). Typical published values for new
-    S1002 on UIC60 1:40 at 1435 mm are 0.15-0.2 at 3 mm.
-    """
-    lam3 = equivalent_conicity_3mm(table)
-    assert lam3 == equivalent_conicity(table, 3e-3)
-    assert lam3 == pytest.approx(0.1813, abs=0.005)
-    assert 0.15 <= lam3 <= 0.20
-    assert equivalent_conicity(table, 4e-3) == pytest.approx(0.1638, abs=0.005)
-    amps = np.array([1.0, 2.0, 3.0, 4.0, 6.0]) * 1e-3
-    reg = equivalent_conicity(table, amps, method="regression")
-    integ = equivalent_conicity(table, amps)
-    # The two EN 15302 methods agree within 2 % where Δr is smooth over the motion.
-    np.testing.assert_allclose(reg[1:4], integ[1:4], rtol=0.02)
-    # A narrower gauge raises the conicity (contact closer to the flange root).
-    lam_g = [equivalent_conicity(table, 3e-3, gauge=g) for g in table.gauge_offsets]
-    assert lam_g[0] > lam_g[2] > lam_g[-1]
-
-
-def test_linearised_s1002_uic60(table):
-    """The linearised values over |y| <= 3 mm against least-squares fits of CONTACT's
-    benchmark results at y = 2 ... 4.5 mm are not comparable in lambda (the fit range
-    differs), so check what is exact: e is half the distance between the contact
-    points at y = 0; sigma, lambda and epsilon are the slopes of the tabulated roll,
-    Δr / 2 and e (γL - γR) / 2 - here computed independently from the table points -
-    and have the signs of a restoring wheelset (all > 0)."""
-    lin = table.linearised(1e-3)
-    s0 = table.at(0.0)
-    assert lin.e == pytest.approx(0.5 * (s0.track_y[0] - s0.track_y[1]), abs=1e-12)
-    assert 0.750 < lin.e < 0.756  # contact ~3 mm outside the tape circle (CONTACT: 1.9)
-    yy = table.y[(table.y > 0) & (table.y <= 1e-3 + 1e-12)]
-    s = table.at(yy)
-    A = yy[:, None]
-    lam = np.linalg.lstsq(2 * A, s.delta_r, rcond=None)[0][0]
-    sig = np.linalg.lstsq(A, s.roll, rcond=None)[0][0]
-    eps = np.linalg.lstsq(2 * A / lin.e, s.contact_angle[:, 0] - s.contact_angle[:, 1],
-                          rcond=None)[0][0]  # fmt: skip
-    assert lin.conicity == pytest.approx(lam, rel=1e-12)
-    assert lin.sigma == pytest.approx(sig, rel=1e-12)
-    assert lin.epsilon == pytest.approx(eps, rel=1e-12)
-    assert lin.conicity > 0 and lin.sigma > 0 and lin.epsilon > 0
-    # Over 0-1 mm the S1002/UIC60 1:40 contact jumps across the tread at y ~ 0.21 mm
-    # (the two tread points are within 8 µm at y = 0), so lambda is large here.
-    assert table.at(0.0).gap2[0] < 1e-5
-    assert lin.conicity > 0.3
-
-
 def test_rail_inclination_parameter(table, uic60, s1002):
     """A rail given upright (inclination 0 in its data) and inclined 1:40 by the
     geometry equals the shipped, pre-inclined rail: rotate the shipped points back by
@@ -369,101 +251,6 @@ def test_solution_satisfies_contact_on_both_sides(table, uic60):
     np.testing.assert_allclose(lhs, rhs, atol=2e-8)
 
 
-def test_table_symmetry_and_interpolation(table, s1002, uic60):
-    y = np.linspace(0.3e-3, 14e-3, 9)
-    p, m = table.at(y), table.at(-y)
-    np.testing.assert_allclose(m.delta_r, -p.delta_r, atol=1e-15)
-    np.testing.assert_allclose(m.roll, -p.roll, atol=1e-15)
-    np.testing.assert_allclose(m.contact_angle, p.contact_angle[:, ::-1], atol=1e-15)
-    np.testing.assert_allclose(m.track_y, -p.track_y[:, ::-1], atol=1e-15)
-    # Δr never decreases as the wheelset moves towards the flange.
-    assert np.all(np.diff(table.at(table.y).delta_r) > -1e-12)
-    # shapes: per wheel (..., 2), per wheelset (...)
-    st = table.at(np.zeros((4, 2)))
-    assert st.contact_angle.shape == (4, 2, 2) and st.roll.shape == (4, 2)
-    # at a grid point the table is the direct solution; between gauge offsets linear
-    geom = ContactGeometry(s1002, uic60)
-    d = geom.solve([2.7e-3], gauge_offset=1.5e-3)
-    np.testing.assert_allclose(table.at(2.7e-3, 1.5e-3).delta_r, d["delta_r"][0], rtol=1e-12)
-    mid = table.at(2.7e-3, 0.75e-3).delta_r
-    ends = [table.at(2.7e-3, g).delta_r for g in (0.0, 1.5e-3)]
-    assert mid == pytest.approx(0.5 * (ends[0] + ends[1]), rel=1e-12)
-
-
-def test_cache_in_memory_and_on_disk(s1002, uic60, tmp_path):
-    kw = dict(y_max=2e-3, gauge_offsets=(0.0,))
-    t1 = contact_table(s1002, uic60, cache_dir=tmp_path, **kw)
-    assert contact_table(s1002, uic60, **kw) is t1
-    files = list(tmp_path.glob("contact-*.npz"))
-    assert len(files) == 1 and files[0].name == f"contact-{t1.key[:32]}.npz"
-    clear_table_cache(t1.key)
-    t2 = contact_table(s1002, uic60, cache_dir=tmp_path, **kw)
-    assert t2 is not t1 and t2.key == t1.key
-    np.testing.assert_array_equal(t2.at(t2.y).delta_r, t1.at(t1.y).delta_r)
-    # a different input content is a different key
-    t3 = contact_table(s1002, uic60, y_max=2e-3, gauge_offsets=(0.0,), gauge=1.437)
-    assert t3.key != t1.key
-
-
-# ---------------------------------------------------------------------------------------
-# Equivalent conicity: the two EN 15302 methods against closed forms
-# ---------------------------------------------------------------------------------------
-
-
-def _synthetic_table(delta_r_of_y, y_max=8e-3, dy=1e-5):
-    """A ContactTable carrying only a given Δr(y) (other quantities zero)."""
-    y = np.arange(-round(y_max / dy), round(y_max / dy) + 1) * dy
-    pw = np.zeros((1, y.size, len(ContactTable.quantities) - 3, 2))
-    ws = np.zeros((1, y.size, 3))
-    ws[0, :, 0] = delta_r_of_y(y)
-    p = GeometryParameters(y_max=y_max, dy=dy, gauge_offsets=(0.0,))
-    w = shipped_profile("S1002")
-    return ContactTable(y, [0.0], pw, ws, p, w, shipped_profile("UIC60"), "synthetic",
-                        [np.inf], [np.inf])  # fmt: skip
-
-
-def test_equivalent_conicity_of_a_cone_is_its_slope():
-    t = _synthetic_table(lambda y: 2 * 0.15 * y)
-    for method in ("integration", "regression"):
-        lam = equivalent_conicity(t, [1e-3, 3e-3, 7e-3], method=method)
-        np.testing.assert_allclose(lam, 0.15, rtol=1e-6, err_msg=method)
-
-
-def test_equivalent_conicity_of_a_two_slope_delta_r():
-    """Δr = 2 l1 y for |y| <= c, continuing with slope 2 l2 beyond.
-
-    Regression (harmonic linearisation) of this odd, piecewise-linear function is the
-    describing function of a saturation with a second slope:
-    ``l2 + (l1 - l2)(2/pi)(asin(c/A) + (c/A) sqrt(1 - (c/A)²))``.
-    Integration: with S = integral of Δr, H = integral dy / sqrt(S(A) - S(y)) over
-    (-A, A) is ``(2/sqrt(l1)) asin(c sqrt(l1 / S_A))`` on |y| < c plus, on each outer
-    part, ``(1/sqrt(l2)) (pi/2 - asin((q - U)/(q + U)))`` with U = A - c and
-    q = U + 2 l1 c / l2; and lambda_e = (pi / H)². The table samples Δr every 0.01 mm
-    exactly at its kinks, so both are exact up to the quadrature (1e-6).
-    """
-    l1, l2, c = 0.05, 0.30, 2e-3
-
-    def f(y):
-        ay = np.abs(y)
-        return np.sign(y) * np.where(ay <= c, 2 * l1 * ay, 2 * l1 * c + 2 * l2 * (ay - c))
-
-    t = _synthetic_table(f)
-    A = np.array([1.5e-3, 3e-3, 5e-3, 7e-3])
-    ratio = np.minimum(c / A, 1.0)
-    desc = l2 + (l1 - l2) * (2 / np.pi) * (np.arcsin(ratio) + ratio * np.sqrt(1 - ratio**2))
-    np.testing.assert_allclose(equivalent_conicity(t, A, method="regression"), desc, rtol=1e-6)
-    U = A - c
-    SA = l1 * c**2 + 2 * l1 * c * U + l2 * U**2
-    q = U + 2 * l1 * c / l2
-    H = np.where(
-        A <= c,
-        np.pi / np.sqrt(l1),
-        2 * np.arcsin(np.minimum(c * np.sqrt(l1 / SA), 1)) / np.sqrt(l1)
-        + 2 * (np.pi / 2 - np.arcsin(np.clip((q - U) / (q + U), -1, 1))) / np.sqrt(l2),
-    )
-    np.testing.assert_allclose(equivalent_conicity(t, A), (np.pi / H) ** 2, rtol=1e-5)
-
-
 # ---------------------------------------------------------------------------------------
 # Bad input
 # ---------------------------------------------------------------------------------------
@@ -491,17 +278,6 @@ def test_lifted_wheelset(s1002, uic60):
     geom = ContactGeometry(s1002, uic60, gauge_offsets=(0.0,))
     with pytest.raises(ParameterError, match=r"left wheel at y = 4\d\.?\d* mm.*(lifted|end of)"):
         geom.solve([0.045])
-
-
-def test_table_and_conicity_ranges(table):
-    with pytest.raises(ParameterError, match=r"y = 16 mm is outside the table's range ±15 mm"):
-        table.at(0.016)
-    with pytest.raises(ParameterError, match=r"gauge offset must be within .*-3, 3\] mm"):
-        table.at(0.0, gauge=0.004)
-    with pytest.raises(ParameterError, match=r"amplitude must be in \(0, 15\] mm"):
-        equivalent_conicity(table, 0.02)
-    with pytest.raises(ParameterError, match="method must be one of"):
-        equivalent_conicity(table, 3e-3, method="klingel")
 
 
 def test_wrong_profile_kinds(s1002, uic60):

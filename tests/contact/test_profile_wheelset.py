@@ -14,9 +14,10 @@ import pytest
 
 from railmj import contact
 from railmj.analysis.linear import critical_speed, vehicle_at
-from railmj.contact.geometry import GeometryParameters, contact_table
+from railmj.contact.geometry import GeometryParameters
 from railmj.contact.profile_wheelset import POINT_FIELDS, ProfileWheelset
-from railmj.contact.profiles import shipped_profile
+from railmj.contact.shipped_profiles import shipped_profile
+from railmj.contact.tabulation import contact_table
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
 from railmj.sim.simulate import prepare_run, run_prepared

@@ -1,0 +1,68 @@
+"""The contact table: flange onset, symmetry and interpolation, the in-memory and
+on-disk caches, the ranges it refuses (S1002 on UIC60 1:40, the benchmark pair)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from railmj.contact.geometry import ContactGeometry
+from railmj.contact.tabulation import clear_table_cache, contact_table
+from railmj.core.errors import ParameterError
+
+
+def test_flange_contact_onset(table):
+    # CONTACT's benchmark run jumps to the flange between y = 6.0 and 6.5 mm.
+    onset = table.flange_onset[table.gauge_offsets == 0.0][0]
+    assert 6.0e-3 < onset < 6.5e-3
+    # Widening the gauge by dg moves each rail out by dg/2, so the flangeway clearance
+    # - and the onset - grows by dg/2; the flange geometry changes slightly with the
+    # wheelset's position on the tread, hence 2 %.
+    slope = np.diff(table.flange_onset) / np.diff(table.gauge_offsets)
+    np.testing.assert_allclose(slope, 0.5, rtol=0.02)
+    s = table.at(np.array([6.0, 6.5]) * 1e-3)
+    assert not s.flange_contact[0, 0] and s.flange_contact[1, 0]
+    assert table.flange_onset_tol[2] < onset  # within 0.05 mm happens earlier
+
+
+def test_table_symmetry_and_interpolation(table, s1002, uic60):
+    y = np.linspace(0.3e-3, 14e-3, 9)
+    p, m = table.at(y), table.at(-y)
+    np.testing.assert_allclose(m.delta_r, -p.delta_r, atol=1e-15)
+    np.testing.assert_allclose(m.roll, -p.roll, atol=1e-15)
+    np.testing.assert_allclose(m.contact_angle, p.contact_angle[:, ::-1], atol=1e-15)
+    np.testing.assert_allclose(m.track_y, -p.track_y[:, ::-1], atol=1e-15)
+    # Δr never decreases as the wheelset moves towards the flange.
+    assert np.all(np.diff(table.at(table.y).delta_r) > -1e-12)
+    # shapes: per wheel (..., 2), per wheelset (...)
+    st = table.at(np.zeros((4, 2)))
+    assert st.contact_angle.shape == (4, 2, 2) and st.roll.shape == (4, 2)
+    # at a grid point the table is the direct solution; between gauge offsets linear
+    geom = ContactGeometry(s1002, uic60)
+    d = geom.solve([2.7e-3], gauge_offset=1.5e-3)
+    np.testing.assert_allclose(table.at(2.7e-3, 1.5e-3).delta_r, d["delta_r"][0], rtol=1e-12)
+    mid = table.at(2.7e-3, 0.75e-3).delta_r
+    ends = [table.at(2.7e-3, g).delta_r for g in (0.0, 1.5e-3)]
+    assert mid == pytest.approx(0.5 * (ends[0] + ends[1]), rel=1e-12)
+
+
+def test_cache_in_memory_and_on_disk(s1002, uic60, tmp_path):
+    kw = dict(y_max=2e-3, gauge_offsets=(0.0,))
+    t1 = contact_table(s1002, uic60, cache_dir=tmp_path, **kw)
+    assert contact_table(s1002, uic60, **kw) is t1
+    files = list(tmp_path.glob("contact-*.npz"))
+    assert len(files) == 1 and files[0].name == f"contact-{t1.key[:32]}.npz"
+    clear_table_cache(t1.key)
+    t2 = contact_table(s1002, uic60, cache_dir=tmp_path, **kw)
+    assert t2 is not t1 and t2.key == t1.key
+    np.testing.assert_array_equal(t2.at(t2.y).delta_r, t1.at(t1.y).delta_r)
+    # a different input content is a different key
+    t3 = contact_table(s1002, uic60, y_max=2e-3, gauge_offsets=(0.0,), gauge=1.437)
+    assert t3.key != t1.key
+
+
+def test_table_ranges(table):
+    with pytest.raises(ParameterError, match=r"y = 16 mm is outside the table's range ±15 mm"):
+        table.at(0.016)
+    with pytest.raises(ParameterError, match=r"gauge offset must be within .*-3, 3\] mm"):
+        table.at(0.0, gauge=0.004)
