@@ -2,6 +2,13 @@
 
 ``@pytest.mark.native``: the test needs the native (C) force path; it is skipped, with
 the reason, where that path is unavailable (not built, or ``RAILMJ_NATIVE=0``).
+
+``@pytest.mark.slow_without_native``: the test runs long real-profile simulations (the
+shared quick assessment, tight curves, climbs) or many linearisations, which take
+minutes to hours on the Python force path; skipped where the native path is
+unavailable. The Python path's profile contact is checked against the C path, bit for
+bit or to round-off, on short runs that do not carry this mark
+(``tests/sim/test_fast_paths.py``, ``tests/contact/test_profile_wheelset.py``).
 """
 
 import pytest
@@ -12,7 +19,11 @@ def pytest_collection_modifyitems(config, items):
 
     if native.available():
         return
-    skip = pytest.mark.skip(reason=f"native force path: {native.reason_unavailable()}")
+    why = native.reason_unavailable()
+    skip = pytest.mark.skip(reason=f"native force path: {why}")
+    slow = pytest.mark.skip(reason=f"too slow on the Python force path (native: {why})")
     for item in items:
         if item.get_closest_marker("native") is not None:
             item.add_marker(skip)
+        elif item.get_closest_marker("slow_without_native") is not None:
+            item.add_marker(slow)

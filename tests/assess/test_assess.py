@@ -74,6 +74,7 @@ def test_track_shift_force_of_a_known_pulse_on_the_wheelsets_distance_axis():
     assert out["yq"]["L"]["nadal"] == pytest.approx((tanf - 0.32) / (1 + 0.32 * tanf), rel=1e-14)
 
 
+@pytest.mark.slow_without_native
 def test_track_shift_limit_is_ten_kn_plus_a_third_of_the_static_axle_load(quick):
     """P of the four-axle vehicle: 39 t on four wheelsets, P = m g / 4 with the model's
     g = 9.81 m/s^2 -> 10 kN + P/3 = 41.88 kN, ≈ 42 kN."""
@@ -89,6 +90,7 @@ def test_track_shift_limit_is_ten_kn_plus_a_third_of_the_static_axle_load(quick)
 # ------------------------------------------------------------------------------ Nadal
 
 
+@pytest.mark.slow_without_native
 def test_nadal_limit_uses_the_flange_angle_of_the_wheel_profile(quick):
     """The flange angle is the steepest slope of the S1002 flange face; computed here
     from the profile's own slope on a 1 µm grid between the flange tip and the tape
@@ -130,6 +132,7 @@ def test_linear_contact_takes_70_degrees():
 # ------------------------------------------------------- steady-curving balance at rest
 
 
+@pytest.mark.slow_without_native
 def test_track_shift_force_of_the_whole_vehicle_balances_the_cant_excess_at_low_speed():
     """At 6 m/s in R 300 m with 100 mm cant the vehicle stands on the low rail: in the
     steady curve the suspension forces are internal, so the rails carry the whole
@@ -202,6 +205,7 @@ def test_peak_counting_of_a_known_signal_through_the_assessment():
 # --------------------------------------------------------------------- unstable design
 
 
+@pytest.mark.slow_without_native
 def test_design_above_its_critical_speed_is_reported_unstable_without_numbers():
     """kbx = 2 MN/m puts the linear critical speed near 40 m/s, below the sweep's 44.7:
     the stability check gives no sliding RMS, the run at 44.7 m/s is not made, the
@@ -228,6 +232,7 @@ def test_design_above_its_critical_speed_is_reported_unstable_without_numbers():
     assert "UNSTABLE" in r2.stdout and "below the highest sweep speed" in r2.stdout
 
 
+@pytest.mark.slow_without_native
 def test_a_run_that_stops_with_a_wheel_lift_is_reported_unstable():
     """R 200 m with 100 mm cant at 40 m/s: 7.3 m/s² of unbalanced lateral acceleration,
     far beyond what the wheels can take without unloading the inner ones fully."""
@@ -289,6 +294,7 @@ def test_bad_input_is_a_clear_error_exit_2(setting, words, tmp_path):
 # ------------------------------------------------------------------- outputs as a whole
 
 
+@pytest.mark.slow_without_native
 def test_quick_assessment_writes_every_number_with_unit_limit_and_verdict(quick):
     folder, proc, a = quick
     assert proc.rc == (0 if a["status"] == "passed" else 1)

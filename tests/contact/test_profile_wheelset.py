@@ -192,6 +192,7 @@ def tight_curve():
     return run_prepared(prepare_run(cfg))
 
 
+@pytest.mark.slow_without_native
 def test_steady_curve_balances_the_cant_deficiency(tight_curve):
     """In the steady curve the rails' lateral forces on the whole vehicle carry its mass
     times the uncompensated acceleration, V²/R - g sin(cant): sum of Y (wheel on rail)
@@ -206,6 +207,7 @@ def test_steady_curve_balances_the_cant_deficiency(tight_curve):
     assert total == pytest.approx(-mass * a_nc, rel=0.01)
 
 
+@pytest.mark.slow_without_native
 def test_flange_contact_in_the_tight_curve(tight_curve):
     """The leading wheelset's outer (right) wheel runs on its flange: the flange slot
     carries lateral force, its Y/Q is the vehicle's largest, and the outer wheel is the
@@ -222,6 +224,7 @@ def test_flange_contact_in_the_tight_curve(tight_curve):
     assert s["wheels"]["w1_right"]["Y/Q_max"] == pytest.approx(yq["w1_right"], rel=1e-9)
 
 
+@pytest.mark.slow_without_native
 def test_two_axle_runs_on_profiles(tmp_path):
     """The two-axle vehicle on S1002/UIC60 through a 300 m curve: the run completes and
     reports per-wheel Y, Q and the contacts' forces."""
@@ -242,6 +245,7 @@ def test_two_axle_runs_on_profiles(tmp_path):
     assert abs(front["Y_mean"]) > 1e3
 
 
+@pytest.mark.slow_without_native
 def test_a_wheel_that_climbs_stops_the_run(tmp_path):
     """R 60 m at 30 m/s (15 m/s² uncompensated): a wheel lifts or climbs; the run stops
     with exit 1 naming the time and the wheelset, and writes nothing."""
@@ -292,6 +296,7 @@ def test_public_names():
     assert contact.ProfileWheelset is ProfileWheelset
 
 
+@pytest.mark.slow_without_native
 def test_recording_holds_each_contact(tmp_path):
     """A profile run's recording plots Y and Q of every wheel's tread and flange
     contact and Y/Q per wheel, beside the wheel totals."""

@@ -101,6 +101,7 @@ def test_report_renders_extra_tables_and_sweeps_generically(study, tmp_path):
     assert _images_match_files(text, d / "report.html") >= 3
 
 
+@pytest.mark.slow_without_native
 def test_report_of_a_quick_assessment(tmp_path_factory, tmp_path):
     folder, _ = quick_assessment(tmp_path_factory)
     a = json.loads((folder / "assessment.json").read_text())

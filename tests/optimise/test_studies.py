@@ -321,6 +321,7 @@ def test_bad_stability_constraints_are_rejected(change, message):
     assert message in str(exc.value)
 
 
+@pytest.mark.slow_without_native
 def test_element_objective_minimises_kbx_while_the_constraints_hold(tmp_path):
     """Minimise kbx under the ride grid and the stability constraint; then re-check the
     optimum with fresh runs: every grid ratio within its limit, no critical speed up to
