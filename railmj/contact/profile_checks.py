@@ -7,14 +7,10 @@ as such), and for a wheel a flange on the track-centre side with its back beyond
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from railmj.core.errors import ParameterError
-
-if TYPE_CHECKING:
-    from railmj.contact.profiles import Profile
 
 __all__ = [
     "FLANGE_HEIGHT_MAX",
@@ -83,7 +79,8 @@ def check_points(y, z, where: str, kind: str, lines: tuple, unit: str) -> None:
         )
 
 
-def check_wheel(p: Profile) -> None:
+def check_wheel(p) -> None:
+    """A wheel :class:`~railmj.contact.profiles.Profile` ``p``: its flange where a wheel's is."""
     where = p.source or p.name
     sgn = -1.0 if p.mirrored else 1.0  # mirrored: flange at positive y
     if not (p.y[0] <= 0.0 <= p.y[-1]):

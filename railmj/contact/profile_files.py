@@ -41,6 +41,29 @@ _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eEdD][-+]?\d+)?"
 _KEYVAL = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*=\s*(.*?)\s*$")
 
 
+_DATA_DIR = Path(__file__).resolve().parent / "data"
+SHIPPED_PROFILES = {
+    "S1002": ("MBench_S1002_v3.prw", "wheel", 0.0),
+    "UIC60": ("MBench_UIC60_v3.prr", "rail", 1.0 / 40.0),
+}
+"""Shipped profiles: name -> (file in ``railmj/contact/data``, kind, rail inclination
+already in the data as a slope). Both are the Manchester contact benchmark's (v3), as
+distributed with the CONTACT package (Apache-2.0; see ``data/README.md``)."""
+
+
+_DIGESTS: dict[str, tuple[str, float]] = {}
+
+
+def shipped_digests() -> dict[str, tuple[str, float]]:
+    """SHA-256 of each shipped data file -> (its name, its rail inclination)."""
+    if not _DIGESTS:
+        for key, (fname, _, incl) in SHIPPED_PROFILES.items():
+            f = _DATA_DIR / fname
+            if f.is_file():
+                _DIGESTS[hashlib.sha256(f.read_bytes()).hexdigest()] = (key, incl)
+    return _DIGESTS
+
+
 def _strip_comment(line: str) -> str:
     i = line.find("!")
     return line if i < 0 else line[:i]
@@ -319,8 +342,6 @@ def read_profile(
     if kind == "wheel" and y[int(np.argmin(z))] > 0.0 and not how.startswith("SIMPACK"):
         y, z, lines = -y[::-1], z[::-1], lines[::-1]
         how += ", mirrored (flange moved to the track-centre side)"
-    from railmj.contact.shipped_profiles import shipped_digests
-
     known = shipped_digests().get(digest)
     if inclination is None:
         inclination = known[1] if known else 0.0

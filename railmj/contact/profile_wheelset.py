@@ -33,7 +33,7 @@ Per wheelset and integrator stage (``yr = y - ya`` its shift relative to the rai
        phi  = -s sin(gamma) / r + cos(gamma) psi'/V
 
    At small ``yr`` these are the linear model's, with ``lambda`` and ``epsilon`` the
-   table's (:meth:`~railmj.contact.tabulation.ContactTable.linearised`), apart from the
+   table's (:func:`railmj.contact.conicity.linearised`), apart from the
    ``1/cos(gamma0)`` of the tread and the yaw-rate spin.
 4. **The flange is a stiff elastic wall**, not a climbing path. Beyond the rigid
    flange onset ``y_f`` the rigid table has the wheel riding on its flange alone,
@@ -348,8 +348,10 @@ class ProfileWheelset:
         return replace(self, static_loads=(float(q_left), float(q_right)), _t=None)
 
     def linear_geometry(self):
-        """The table's equivalent linear geometry (:meth:`ContactTable.linearised`)."""
-        return self.table.linearised()
+        """The table's equivalent linear geometry (:func:`railmj.contact.conicity.linearised`)."""
+        from railmj.contact.conicity import linearised
+
+        return linearised(self.table)
 
     def decay_rate(self, mass: float, yaw_inertia: float) -> float:
         """Fastest rate [1/s] of the contact: creep damping of the centred wheelset at

@@ -4,10 +4,9 @@
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
-from railmj.contact.profile_files import read_profile
+from railmj.contact.profile_files import _DATA_DIR, SHIPPED_PROFILES, read_profile, shipped_digests
 from railmj.contact.profiles import Profile
 from railmj.core.errors import ConfigError, DataFileNotFoundError, ParameterError
 
@@ -19,16 +18,6 @@ __all__ = [
     "shipped_profile",
 ]
 
-_DATA_DIR = Path(__file__).resolve().parent / "data"
-SHIPPED_PROFILES = {
-    "S1002": ("MBench_S1002_v3.prw", "wheel", 0.0),
-    "UIC60": ("MBench_UIC60_v3.prr", "rail", 1.0 / 40.0),
-}
-"""Shipped profiles: name -> (file in ``railmj/contact/data``, kind, rail inclination
-already in the data as a slope). Both are the Manchester contact benchmark's (v3), as
-distributed with the CONTACT package (Apache-2.0; see ``data/README.md``)."""
-
-
 _ALIASES = {"60E1": "UIC60", "UIC60E1": "UIC60"}
 
 
@@ -37,19 +26,6 @@ def _shipped_key(name: str) -> str:
     resolved (it may name no shipped profile)."""
     key = name.strip().upper().replace("-", "").replace(" ", "")
     return _ALIASES.get(key, key)
-
-
-_DIGESTS: dict[str, tuple[str, float]] = {}
-
-
-def shipped_digests() -> dict[str, tuple[str, float]]:
-    """SHA-256 of each shipped data file -> (its name, its rail inclination)."""
-    if not _DIGESTS:
-        for key, (fname, _, incl) in SHIPPED_PROFILES.items():
-            f = _DATA_DIR / fname
-            if f.is_file():
-                _DIGESTS[hashlib.sha256(f.read_bytes()).hexdigest()] = (key, incl)
-    return _DIGESTS
 
 
 _SHIPPED_CACHE: dict[str, Profile] = {}

@@ -15,7 +15,6 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,9 +22,6 @@ from railmj.contact.geometry import ContactGeometry, GeometryParameters, resolve
 from railmj.contact.profiles import Profile
 from railmj.core.errors import ConfigError, ParameterError
 from railmj.core.files import atomic_write
-
-if TYPE_CHECKING:
-    from railmj.contact.conicity import LinearGeometry
 
 __all__ = [
     "ContactState",
@@ -278,12 +274,6 @@ class ContactTable:
         kw = {name: pw[..., i, :] for i, name in enumerate(_WHEEL_QUANTITIES)}
         kw.update({name: ws[..., i] for i, name in enumerate(_WHEELSET_QUANTITIES)})
         return ContactState(y=y, two_point_tol=self.params.two_point_tol, **kw)
-
-    def linearised(self, y_max: float = 1e-3, gauge: float = 0.0) -> LinearGeometry:
-        """Equivalent linear geometry (:func:`railmj.contact.conicity.linearised`)."""
-        from railmj.contact.conicity import linearised
-
-        return linearised(self, y_max, gauge)
 
     def _arrays(self) -> dict:
         return {

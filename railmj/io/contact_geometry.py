@@ -125,7 +125,7 @@ def contact_geometry_report(wheel="S1002", rail="UIC60", *, cache_dir=None, **pa
     ParameterError
         See :class:`~railmj.contact.geometry.ContactGeometry`.
     """
-    from railmj.contact.conicity import equivalent_conicity, equivalent_conicity_3mm
+    from railmj.contact.conicity import equivalent_conicity, equivalent_conicity_3mm, linearised
     from railmj.contact.geometry import GeometryParameters
     from railmj.contact.tabulation import contact_table
 
@@ -171,7 +171,7 @@ def contact_geometry_report(wheel="S1002", rail="UIC60", *, cache_dir=None, **pa
     lam_int = equivalent_conicity(table, amps, method="integration")
     lam_reg = equivalent_conicity(table, amps, method="regression")
     lam3 = equivalent_conicity_3mm(table) if table.y[-1] >= 3e-3 else math.nan
-    lin = table.linearised(min(1e-3, float(table.y[-1])))
+    lin = linearised(table, min(1e-3, float(table.y[-1])))
     gauges = table.gauge_offsets
     gv = {
         "gauge_mm": _lst(p.gauge + gauges, mm),

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railmj.contact.conicity import equivalent_conicity, equivalent_conicity_3mm
+from railmj.contact.conicity import equivalent_conicity, equivalent_conicity_3mm, linearised
 from railmj.contact.geometry import GeometryParameters
 from railmj.contact.shipped_profiles import shipped_profile
 from railmj.contact.tabulation import ContactTable, contact_table
@@ -32,7 +32,7 @@ def test_circular_arcs_linearised():
     d_over_y = 1 / (D * (np.cos(G0) - (R0 + RW * np.cos(G0)) * np.sin(G0) / eta))
     lam = RW * np.sin(G0) * (1 - D * np.sin(G0) / eta) * d_over_y
     e = a - RR * np.sin(G0)
-    lin = t.linearised(1e-3)
+    lin = linearised(t, 1e-3)
     assert lin.conicity == pytest.approx(lam, rel=2e-4)
     assert lin.epsilon == pytest.approx(e * d_over_y, rel=2e-4)
     assert lin.sigma == pytest.approx(D * np.sin(G0) / eta * d_over_y, rel=2e-4)
@@ -72,7 +72,7 @@ def test_linearised_s1002_uic60(table):
     points at y = 0; sigma, lambda and epsilon are the slopes of the tabulated roll,
     Δr / 2 and e (γL - γR) / 2 - here computed independently from the table points -
     and have the signs of a restoring wheelset (all > 0)."""
-    lin = table.linearised(1e-3)
+    lin = linearised(table, 1e-3)
     s0 = table.at(0.0)
     assert lin.e == pytest.approx(0.5 * (s0.track_y[0] - s0.track_y[1]), abs=1e-12)
     assert 0.750 < lin.e < 0.756  # contact ~3 mm outside the tape circle (CONTACT: 1.9)
