@@ -55,7 +55,7 @@ MOVED = {
     "railmj.schema": "railmj.core.schema",
     "railmj.simulate": "railmj.sim.simulate",
     "railmj.tracktable": "railmj.track.table",
-    "railmj.validate": "railmj.networks.checks",
+    "railmj.validate": "railmj.vehicles.two_mass_checks",
     "railmj.vehicle": "railmj.vehicles",
     "railmj.vehicle.base": "railmj.vehicles.base",
     "railmj.vehicle.four_axle": "railmj.vehicles.four_axle",

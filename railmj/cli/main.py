@@ -92,7 +92,7 @@ def _print_checks(checks, as_json: bool, title: str, wall: float) -> int:
 def _cmd_validate(args) -> int:
     t0 = time.perf_counter()
     if args.what == "two-mass":
-        from railmj.networks.checks import two_mass_checks
+        from railmj.vehicles.two_mass_checks import two_mass_checks
 
         checks = two_mass_checks(quick=args.quick)
     else:  # pragma: no cover - argparse restricts choices

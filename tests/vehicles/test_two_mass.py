@@ -2,20 +2,14 @@
 
 Two references: the package's own (railmj.networks.analytic, which `railmj validate` uses) and
 the independent one in tests/reference, written from shared/reference without the
-simulator's code. Tolerances are justified in railmj/networks/checks.py's docstring and next
-to each assertion.
+simulator's code. Tolerances are justified in railmj/vehicles/two_mass_checks.py's docstring
+and next to each assertion.
 """
 
 import numpy as np
 import pytest
 
 from railmj.networks.analytic import Harmonic, Step
-from railmj.networks.checks import (
-    FORCINGS,
-    V_EXAMPLE,
-    location_checks,
-    model_a_checks,
-)
 from railmj.networks.realise import InerterCoupling
 from railmj.vehicles.two_mass import (
     analytic_model_b,
@@ -24,6 +18,12 @@ from railmj.vehicles.two_mass import (
     lm_from_vvt,
     peak_error,
     simulate_two_mass,
+)
+from railmj.vehicles.two_mass_checks import (
+    FORCINGS,
+    V_EXAMPLE,
+    location_checks,
+    model_a_checks,
 )
 from tests.reference import two_mass as indep
 
@@ -47,7 +47,7 @@ def test_model_b_against_package_reference(lay, forcing):
     sim = simulate_two_mass(build_model_b(lay), 10.0, f)
     ref = analytic_model_b(lay).response(sim["t"], f)
     for k in range(2):
-        # 1 % of peak: see railmj/networks/checks.py (first-order step, omega dt ~ 5e-3)
+        # 1 % of peak: see railmj/vehicles/two_mass_checks.py (first-order step, omega dt ~ 5e-3)
         assert peak_error(sim["q"][:, k], ref["q"][:, k]) < 0.01, f"{lay} x{k + 1}"
         assert peak_error(sim["v"][:, k], ref["v"][:, k]) < 0.01, f"{lay} v{k + 1}"
 
@@ -103,7 +103,7 @@ def test_model_b_against_independent_reference(lay, forcing):
     sim = simulate_two_mass(build_model_b(lay), 10.0, FORCINGS[forcing])
     ref = indep.model_b_response(sim["t"], lay, INDEP_FORCING[forcing])
     for k, q in enumerate(("x1", "x2")):
-        # 1 % of peak (the issue's floor; measured 1e-9 .. 3e-4, see railmj/networks/checks.py)
+        # 1 % of peak (the issue's floor; measured 1e-9 .. 3e-4; railmj/vehicles/two_mass_checks.py)
         assert peak_error(sim["q"][:, k], ref[q]) < 0.01, f"{lay} {forcing} {q}"
 
 
@@ -120,7 +120,7 @@ def test_location_matrix_against_independent_reference():
 
 
 def test_model_a_against_independent_reference():
-    from railmj.networks.checks import COMPLIANT_END_STIFFNESS
+    from railmj.vehicles.two_mass_checks import COMPLIANT_END_STIFFNESS
 
     force = {"F_ext": Step(1.0e4)}
     sim = simulate_two_mass(build_model_a(), 5.0, force)
