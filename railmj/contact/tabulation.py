@@ -359,7 +359,18 @@ def tabulate(geom: ContactGeometry) -> ContactTable:
 # Tables, cached
 # ---------------------------------------------------------------------------------------
 
+#: contact tables computed in this process, by :func:`table_key` (a table takes about 2 s
+#: to compute and every wheelset, run and assessment case of one profile pair shares it);
+#: at most :data:`TABLE_CACHE_SIZE`, the oldest forgotten first
 _TABLE_CACHE: dict[str, ContactTable] = {}
+TABLE_CACHE_SIZE = 16
+
+
+def _remember(key: str, table: ContactTable) -> ContactTable:
+    while len(_TABLE_CACHE) >= TABLE_CACHE_SIZE:
+        _TABLE_CACHE.pop(next(iter(_TABLE_CACHE)))
+    _TABLE_CACHE[key] = table
+    return table
 
 
 def table_key(wheel: Profile, rail: Profile, params: GeometryParameters) -> str:
@@ -431,14 +442,12 @@ def contact_table(
                             f["y"], f["gauge_offsets"], f["wheel_data"], f["wheelset_data"],
                             params, wheel, rail, key, f["flange_onset"], f["flange_onset_tol"],
                         )  # fmt: skip
-                        _TABLE_CACHE[key] = table
-                        return table
+                        return _remember(key, table)
             except (OSError, KeyError, ValueError) as exc:
                 raise ConfigError(
                     f"contact table cache {str(path)!r} is unreadable: {exc}"
                 ) from exc
-    table = tabulate(ContactGeometry(wheel, rail, params))
-    _TABLE_CACHE[key] = table
+    table = _remember(key, tabulate(ContactGeometry(wheel, rail, params)))
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays = table._arrays()
