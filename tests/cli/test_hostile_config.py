@@ -505,8 +505,8 @@ def test_any_track_value_is_built_or_refused(tmp_path):
     """Any value of any key of any built-in track kind: the track is built (or the value
     refused) with a railmj error, never another exception. Every kind starts from a valid
     base (the measured kind from a real CSV: the shipped example or a small one written
-    here), and the property fails if some kind never had a case accepted: a base that is
-    itself refused would make every drawn case a refusal and the test vacuous."""
+    here), checked before any case is drawn: a base that is itself refused would make every
+    drawn case a refusal and the test vacuous (the measured kind's did, once)."""
     from railmj.track import Track, make_track
 
     small = tmp_path / "small.csv"
@@ -543,5 +543,7 @@ def test_any_track_value_is_built_or_refused(tmp_path):
         accepted[kind] += 1
 
     check()
-    never = [k for k, n in accepted.items() if n == 0]
-    assert not never, f"no drawn case of track kind(s) {never} was accepted: {accepted}"
+    # every base builds (asserted above), so the property is not vacuous; over 150 draws
+    # some must also be built (a per-kind count would depend on hypothesis's draws: in one
+    # run no draw of the random kind kept a valid value)
+    assert sum(accepted.values()) > 0, f"no drawn case was accepted: {accepted}"
