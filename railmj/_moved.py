@@ -25,7 +25,7 @@ __all__ = ["MOVED", "install"]
 MOVED = {
     "railmj.acceptance": "railmj.assess.acceptance",
     "railmj.analytic": "railmj.networks.analytic",
-    "railmj.callbacks": "railmj.sim.callbacks",
+    "railmj.callbacks": "railmj.core.callbacks",
     "railmj.commands": "railmj.cli.commands",
     "railmj.commands_assess": "railmj.cli.assess",
     "railmj.config": "railmj.core.tables",

@@ -160,8 +160,8 @@ class _Linearisation:
         return G[:, :n], G[:, n : n + nv], G[:, n + nv : n + nv + nin], G[:, n + nv + nin :]
 
     def __call__(self, step: float, outputs: Sequence[str] | None) -> VehicleStateSpace:
+        from railmj.core.callbacks import native_callback
         from railmj.sim import native
-        from railmj.sim.callbacks import native_callback
         from railmj.sim.forces import box_inputs, installed_forces
 
         veh, ft, d, m = self.veh, self.ft, self.d, self.veh.model

@@ -416,7 +416,7 @@ def add_network(
     # spring-damper pairs in series: an actuator with first-order (filter) dynamics on
     # a tendon T. Its activation is the damper's extension u: u' = (T - u)/tau with
     # tau = c/k, force -k (T - u). The control must follow T at every stage
-    # (railmj.sim.callbacks.NetworkControls does that), which makes the pair exact with no
+    # (railmj.core.callbacks.NetworkControls does that), which makes the pair exact with no
     # internal node.
     for k, e in enumerate(x for x in port.elements if x.kind == "maxwell"):
         tname = f"{name}/maxwell{k}"

@@ -26,10 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from railmj.core.callbacks import NetworkControls
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
 from railmj.core.native_plan import BOX_PAR, NATIVE_PARAMETERS, STATUS, TERM, WS_IDX, WS_PAR, WS_TAB
-from railmj.sim.callbacks import NetworkControls
 from railmj.track.table import TrackTable
 
 __all__ = [
@@ -400,7 +400,7 @@ def straight_force_tables(veh) -> ForceTables:
 def installed_forces(ft: ForceTables, d, path: str):
     """Context manager installing the force callback of ``path`` (``"native"``,
     ``"python"`` or ``"numpy"``) for the MjData ``d``."""
-    from railmj.sim.callbacks import control_callback, native_callback
+    from railmj.core.callbacks import control_callback, native_callback
 
     if path == "native":
         from railmj.sim.native import NativeForces

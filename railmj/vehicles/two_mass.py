@@ -13,13 +13,13 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from railmj.core.callbacks import NetworkControls, control_callback
 from railmj.core.errors import ModelError, ParameterError, check_positive
 from railmj.core.paths import mjcf_path
 from railmj.networks.analytic import Harmonic, LinearModel, Step
 from railmj.networks.layouts import layout
 from railmj.networks.network import Network, inerter, parallel, spring
 from railmj.networks.realise import BoundNetwork, InerterCoupling, add_network, integrator_enum
-from railmj.sim.callbacks import NetworkControls, control_callback
 
 __all__ = [
     "MODEL_A",

@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from railmj.core.callbacks import NetworkControls, control_callback
 from railmj.core.errors import ModelError, NetworkError, ParameterError
 from railmj.networks.layouts import layout
 from railmj.networks.realise import (
@@ -21,7 +22,6 @@ from railmj.networks.realise import (
     coupling_equivalent,
     integrator_enum,
 )
-from railmj.sim.callbacks import NetworkControls, control_callback
 
 MA, MB = 100.0, 300.0  # kg
 

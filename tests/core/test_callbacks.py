@@ -1,4 +1,4 @@
-"""railmj.sim.callbacks: MuJoCo's process-global control callback installed only inside
+"""railmj.core.callbacks: MuJoCo's process-global control callback installed only inside
 a block and restored on exit, even on error; an exception raised in the callback
 re-raised at the block's end; native blocks sharing one installation and keeping a
 Python callback out until they end; the network controls following their tendons."""
@@ -12,10 +12,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from railmj.core.callbacks import NetworkControls, control_callback, native_callback
 from railmj.core.errors import SimulationError
 from railmj.networks.layouts import layout
 from railmj.networks.realise import add_network
-from railmj.sim.callbacks import NetworkControls, control_callback, native_callback
 
 XML = """<mujoco><worldbody><body><joint name="x" type="slide" axis="1 0 0"/>
 <geom size="0.1" mass="1"/></body></worldbody></mujoco>"""
