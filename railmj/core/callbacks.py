@@ -70,10 +70,9 @@ def control_callback(fn: Callable[[mujoco.MjModel, mujoco.MjData], None]) -> Ite
 @contextmanager
 def _native_installed(plans) -> Iterator[None]:
     """The C callback installed (shared with every other native block) and ``plans``
-    registered, for the duration of the ``with`` block."""
-    from railmj.sim.native import callback
-
-    fn = callback()
+    registered, for the duration of the ``with`` block (the plans name their callback:
+    ``c_callback``, so this layer imports none of the force code above it)."""
+    fn = plans[0].c_callback()
     done = []
     with _COND:
         if _NATIVE["users"] == 0:

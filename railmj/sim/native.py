@@ -187,6 +187,10 @@ class NativeForces:
     """The plan of one run on one MjData; ``register()``/``unregister()`` it around the
     stepping (the arrays it points to are kept alive by this object)."""
 
+    #: the C callback that reads the registered plans (:func:`callback`), for
+    #: :func:`railmj.core.callbacks.native_callback` to install
+    c_callback = staticmethod(callback)
+
     def __init__(self, d: mujoco.MjData, ft):
         self.d = d
         self._sources = _plan_sources(ft)  # ft's arrays as the plan found them
