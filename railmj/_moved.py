@@ -69,9 +69,6 @@ class _Alias(types.ModuleType):
     def __init__(self, name: str, target: types.ModuleType) -> None:
         super().__init__(name, target.__doc__)
         object.__setattr__(self, "_target", target)
-        # a package alias (railmj.vehicle) must allow submodule imports below it
-        if hasattr(target, "__path__"):
-            self.__path__ = []
 
     def __getattr__(self, name: str) -> Any:
         return getattr(object.__getattribute__(self, "_target"), name)
@@ -92,6 +89,8 @@ class _Finder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     def find_spec(self, fullname, path=None, target=None):
         if fullname not in MOVED:
             return None
+        # a package spec (an empty __path__): old paths below an alias (railmj.vehicle.base)
+        # come to this finder too
         return importlib.machinery.ModuleSpec(fullname, self, is_package=True)
 
     def create_module(self, spec):

@@ -275,7 +275,7 @@ def check_vehicle_table(table: Mapping, data_dir: Path, where: str | Path) -> di
     return params
 
 
-def _load_vehicle_params(file, overrides, name) -> dict:
+def _load_vehicle_params(file, overrides, name) -> tuple[dict, Path]:
     overrides = dict(overrides or {})
     if name is None:
         name = overrides.pop("name", None)
@@ -294,7 +294,6 @@ def _load_vehicle_params(file, overrides, name) -> dict:
             f"{table.get('name')!r}: give one of them"
         )
     kind = table.get("name", DEFAULT_VEHICLE) if file is None else table.get("name")
-    vehicle_class(kind)  # an unknown vehicle.name is refused before its values are read
     if overrides:
         table = deep_merge(table, overrides)
         _carry_layouts(table, overrides)
