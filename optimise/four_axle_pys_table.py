@@ -21,6 +21,22 @@ import json
 import sys
 from pathlib import Path
 
+from railmj.core.keys import (
+    JOB,
+    SEARCH_ASSESS,
+    SEARCH_BINDING,
+    SEARCH_COLLAPSED_LAYOUT,
+    SEARCH_EVALUATIONS,
+    SEARCH_FEASIBLE,
+    SEARCH_NAME,
+    SEARCH_PARAMETERS,
+    SEARCH_STOP,
+    SEARCH_VEHICLE_CONFIG,
+    STUDY_REFERENCE_ASSESS,
+    STUDY_SEARCHES,
+    SUMMARY,
+)
+
 KBX = "suspension.primary_longitudinal.kbx"
 
 
@@ -49,33 +65,38 @@ def _fmt(path: str, v: dict) -> str:
 def rows(out: Path) -> list[dict]:
     from railmj.core.tables import load_toml
 
-    s = json.loads((out / "summary.json").read_text())
-    job = load_toml(out / "job.toml")
+    s = json.loads((out / SUMMARY).read_text())
+    job = load_toml(out / JOB)
     default = pys(_vehicle(job["base"]))  # the base vehicle's
     table = []
-    for r in s["searches"]:
-        row = {"search": r["search"], "feasible": r["feasible"], "evaluations": r["evaluations"]}
-        row["stop"] = ", ".join(f"{k}" for k in r["stop"])
-        if r["feasible"]:
-            veh = _vehicle(load_toml(out / r["vehicle_config"]))
+    for r in s[STUDY_SEARCHES]:
+        row = {
+            "search": r[SEARCH_NAME],
+            "feasible": r[SEARCH_FEASIBLE],
+            "evaluations": r[SEARCH_EVALUATIONS],
+        }
+        row["stop"] = ", ".join(f"{k}" for k in r[SEARCH_STOP])
+        if r[SEARCH_FEASIBLE]:
+            veh = _vehicle(load_toml(out / r[SEARCH_VEHICLE_CONFIG]))
             p = pys(veh)
             row.update(
-                layout=r.get("collapsed_layout") or veh["suspension"]["primary_lateral"]["layout"],
-                elements=", ".join(_fmt(k, v) for k, v in r["parameters"].items() if k != KBX),
-                kbx=r["parameters"][KBX]["value"],
+                layout=r.get(SEARCH_COLLAPSED_LAYOUT)
+                or veh["suspension"]["primary_lateral"]["layout"],
+                elements=", ".join(_fmt(k, v) for k, v in r[SEARCH_PARAMETERS].items() if k != KBX),
+                kbx=r[SEARCH_PARAMETERS][KBX]["value"],
                 pys=p,
                 pys_percent=100.0 * p / default,
-                binding=r.get("binding_constraint", {}).get("name"),
-                binding_margin=r.get("binding_constraint", {}).get("margin"),
+                binding=r.get(SEARCH_BINDING, {}).get("name"),
+                binding_margin=r.get(SEARCH_BINDING, {}).get("margin"),
             )
-            st = r.get("assess", {}).get("stability", {})
+            st = r.get(SEARCH_ASSESS, {}).get("stability", {})
             if "conicities" in st:
                 row["stable"] = st["stable"]
                 row["critical_speeds"] = {
                     lam: c["critical_speed"] for lam, c in st["conicities"].items()
                 }
         table.append(row)
-    ref = s.get("reference_assess", {}).get("stability", {})
+    ref = s.get(STUDY_REFERENCE_ASSESS, {}).get("stability", {})
     base = _vehicle(job["base"])
     lat = base["suspension"]["primary_lateral"]
     return [
@@ -103,7 +124,7 @@ def markdown(table: list[dict]) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
-        if not r["feasible"]:
+        if not r[SEARCH_FEASIBLE]:
             lines.append(f"| {r['search']} | no feasible design | | | | | | |")
             continue
         crit = "/".join(

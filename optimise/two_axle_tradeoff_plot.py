@@ -28,6 +28,14 @@ import json
 import sys
 from pathlib import Path
 
+from railmj.core.keys import (
+    SEARCH_ASSESS,
+    SEARCH_FEASIBLE,
+    STUDY_SEARCHES,
+    SUMMARY,
+    TGAMMA_MEAN,
+)
+
 KX = "suspension.longitudinal.Kx"
 CREEP = "contact.creep"
 #: designs at equal Kx must have equal T-gamma to this relative tolerance. The curving
@@ -40,13 +48,17 @@ DEFAULT_KX = 1.0e6  # N/m, the default vehicle's
 
 
 def load(out: Path) -> list[dict]:
-    s = json.loads((out / "summary.json").read_text())
+    s = json.loads((out / SUMMARY).read_text())
     rows = []
-    for r in s["searches"]:
-        if not r["feasible"] or "error" in r.get("assess", {}).get("curving", {"error": 1}):
+    for r in s[STUDY_SEARCHES]:
+        if not r[SEARCH_FEASIBLE] or "error" in r.get(SEARCH_ASSESS, {}).get(
+            "curving", {"error": 1}
+        ):
             rows.append({**_key(r), "tgamma": None, "rms": None})
             continue
-        rows.append({**_key(r), "tgamma": r["assess"]["curving"]["tgamma_mean"], "rms": r["rms"]})
+        rows.append(
+            {**_key(r), "tgamma": r[SEARCH_ASSESS]["curving"][TGAMMA_MEAN], "rms": r["rms"]}
+        )
     return rows
 
 

@@ -35,6 +35,23 @@ __all__ = [
     "RMS_VERTICAL_ACCEL_WB",
     "RUN_FILES",
     "SEARCHES",
+    "SEARCH_ASSESS",
+    "SEARCH_BINDING",
+    "SEARCH_COLLAPSED_LAYOUT",
+    "SEARCH_CONSTRAINTS",
+    "SEARCH_EVALUATIONS",
+    "SEARCH_FEASIBLE",
+    "SEARCH_NAME",
+    "SEARCH_OBJECTIVE",
+    "SEARCH_PARAMETERS",
+    "SEARCH_RANK",
+    "SEARCH_STOP",
+    "SEARCH_VEHICLE_CONFIG",
+    "STUDY_RANKING",
+    "STUDY_REFERENCE",
+    "STUDY_REFERENCE_ASSESS",
+    "STUDY_SEARCHES",
+    "STUDY_UNITS",
     "SUMMARY",
     "SUMMARY_UNITS",
     "TGAMMA_MEAN",
@@ -82,6 +99,43 @@ POINT_RMS_A_Z = "rms_a_z"
 """Vertical acceleration r.m.s. at the point [m/s²]."""
 POINT_RMS_A_Z_WB = "rms_a_z_wb"
 """The same, Wb-weighted [m/s²]."""
+
+# -- keys of an optimisation job's summary (``summary.json`` of ``railmj optimise``):
+# written by railmj.optimise.outputs, read by the study report and the studies' scripts
+STUDY_SEARCHES = "searches"
+"""The list of the searches' entries (the keys ``SEARCH_*`` below)."""
+STUDY_RANKING = "ranking"
+"""The feasible searches' names, best first."""
+STUDY_REFERENCE = "reference"
+"""The base vehicle's values the constraints are relative to."""
+STUDY_REFERENCE_ASSESS = "reference_assess"
+"""The base vehicle's ``[assess.*]`` results."""
+STUDY_UNITS = "units"
+"""The units of the objective and the wall time."""
+SEARCH_NAME = "search"
+"""A search's name."""
+SEARCH_RANK = "rank"
+"""A feasible search's rank (1: best)."""
+SEARCH_FEASIBLE = "feasible"
+"""Whether the search found a feasible design."""
+SEARCH_OBJECTIVE = "objective"
+"""The best feasible design's objective (in the unit ``units.objective``)."""
+SEARCH_STOP = "stop"
+"""Why the search stopped (pycma's reasons, or the evaluation budget)."""
+SEARCH_EVALUATIONS = "evaluations"
+"""The number of candidates evaluated."""
+SEARCH_PARAMETERS = "parameters"
+"""The best design's parameters: ``{path: {"value", "unit"}}``."""
+SEARCH_CONSTRAINTS = "constraints"
+"""The best design's constraints by name (value, limit, margin)."""
+SEARCH_BINDING = "binding_constraint"
+"""The best design's constraint of least margin."""
+SEARCH_ASSESS = "assess"
+"""The best design's ``[assess.*]`` results."""
+SEARCH_COLLAPSED_LAYOUT = "collapsed_layout"
+"""The layout a generic network collapsed to (a search tuning one network)."""
+SEARCH_VEHICLE_CONFIG = "vehicle_config"
+"""The file name of the best design's run config (``best_<search>.toml``)."""
 
 #: units of the run summary's keys (time- and frequency-domain runs alike)
 SUMMARY_UNITS = {

@@ -12,7 +12,30 @@ import numpy as np
 
 from railmj.core.errors import RailmjError
 from railmj.core.files import atomic_write, write_json
-from railmj.core.keys import BEST_GLOB, HISTORY, RECORDING, SEARCHES, SUMMARY
+from railmj.core.keys import (
+    BEST_GLOB,
+    HISTORY,
+    RECORDING,
+    SEARCH_ASSESS,
+    SEARCH_BINDING,
+    SEARCH_COLLAPSED_LAYOUT,
+    SEARCH_CONSTRAINTS,
+    SEARCH_EVALUATIONS,
+    SEARCH_FEASIBLE,
+    SEARCH_NAME,
+    SEARCH_OBJECTIVE,
+    SEARCH_PARAMETERS,
+    SEARCH_RANK,
+    SEARCH_STOP,
+    SEARCH_VEHICLE_CONFIG,
+    SEARCHES,
+    STUDY_RANKING,
+    STUDY_REFERENCE,
+    STUDY_REFERENCE_ASSESS,
+    STUDY_SEARCHES,
+    STUDY_UNITS,
+    SUMMARY,
+)
 from railmj.core.tables import to_toml, tree_copy
 from railmj.networks.layouts import collapsed_layout, layout
 from railmj.optimise.design import _expand, _sites_of, _vehicle_table
@@ -94,11 +117,11 @@ def _write_outputs(
     for si, (st, search) in enumerate(zip(states, job.searches, strict=True)):
         best = st.best
         entry = {
-            "search": search.name,
-            "evaluations": st.evaluations,
+            SEARCH_NAME: search.name,
+            SEARCH_EVALUATIONS: st.evaluations,
             "generations": st.generation,
-            "stop": st.stop,
-            "feasible": best is not None,
+            SEARCH_STOP: st.stop,
+            SEARCH_FEASIBLE: best is not None,
         }
         if _restarts(job, si):
             entry["runs"] = [dict(r) for r in st.runs]
@@ -106,18 +129,18 @@ def _write_outputs(
             entry["group"] = search.group
             entry["sweep"] = dict(search.sweep)
         if best is not None:
-            entry["objective"] = best["objective"]
+            entry[SEARCH_OBJECTIVE] = best["objective"]
             entry["rms"] = best["rms"]
-            entry["parameters"] = {
+            entry[SEARCH_PARAMETERS] = {
                 p.path: {"value": v, "unit": p.unit}
                 for p, v in zip(search.parameters, best["x"], strict=True)
             }
             if best.get("constraints"):
                 table = _constraint_table(job, best["constraints"])
-                entry["constraints"] = table
-                entry["binding_constraint"] = min(table, key=lambda r: r["margin"])
+                entry[SEARCH_CONSTRAINTS] = table
+                entry[SEARCH_BINDING] = min(table, key=lambda r: r["margin"])
             if si in assessed:
-                entry["assess"] = assessed[si]
+                entry[SEARCH_ASSESS] = assessed[si]
             cfg = designs[si]
             table = _vehicle_table(cfg, {})
             for site, sus in table["suspension"].items():
@@ -128,32 +151,32 @@ def _write_outputs(
                         net, search.static or "ky"
                     )
             if len(entry.get("collapsed_layouts", {})) == 1:
-                entry["collapsed_layout"] = next(iter(entry["collapsed_layouts"].values()))
+                entry[SEARCH_COLLAPSED_LAYOUT] = next(iter(entry["collapsed_layouts"].values()))
             name = _file_name(search.name)
             atomic_write(out / name, lambda p, c=cfg: p.write_text(to_toml(c)))
-            entry["vehicle_config"] = name
+            entry[SEARCH_VEHICLE_CONFIG] = name
         rows.append(entry)
-    feasible = [r for r in rows if r["feasible"]]
-    feasible.sort(key=lambda r: r["objective"])
-    first = next((r for r in rows if r["feasible"]), None)
+    feasible = [r for r in rows if r[SEARCH_FEASIBLE]]
+    feasible.sort(key=lambda r: r[SEARCH_OBJECTIVE])
+    first = next((r for r in rows if r[SEARCH_FEASIBLE]), None)
     for rank, r in enumerate(feasible, 1):
-        r["rank"] = rank
-        if first is not None and first["objective"] > 0:
-            r["improvement_over_first_search"] = 1.0 - r["objective"] / first["objective"]
+        r[SEARCH_RANK] = rank
+        if first is not None and first[SEARCH_OBJECTIVE] > 0:
+            r["improvement_over_first_search"] = 1.0 - r[SEARCH_OBJECTIVE] / first[SEARCH_OBJECTIVE]
     summary = {
         "job": job.name,
         "method": job.method,
         "objective": job.objective["kind"],
         "wall_time": wall,
-        "reference": reference,
-        "searches": rows,
-        "ranking": [r["search"] for r in feasible],
-        "units": {"objective": _objective_unit(job), "wall_time": "s"},
+        STUDY_REFERENCE: reference,
+        STUDY_SEARCHES: rows,
+        STUDY_RANKING: [r[SEARCH_NAME] for r in feasible],
+        STUDY_UNITS: {SEARCH_OBJECTIVE: _objective_unit(job), "wall_time": "s"},
     }
     if job.sweep:
         summary["sweep"] = {k: {"values": v["values"], **_unit_of(v)} for k, v in job.sweep.items()}
     if None in assessed:
-        summary["reference_assess"] = assessed[None]
+        summary[STUDY_REFERENCE_ASSESS] = assessed[None]
     _write_search_table(job, rows, out)
     # history CSV
     keys: list[str] = []
@@ -206,29 +229,29 @@ def _write_search_table(job: Job, rows: Sequence[Mapping], out: Path) -> None:
     collapsed layout, parameters, assessments), for tables and plots."""
     table = []
     for r in rows:
-        row: dict = {"search": r["search"]}
+        row: dict = {SEARCH_NAME: r[SEARCH_NAME]}
         if job.sweep:
             row["group"] = r["group"]
             for k, v in r["sweep"].items():
                 row[k] = v
         row.update(
             {
-                "feasible": r["feasible"],
-                "objective": r.get("objective", ""),
+                SEARCH_FEASIBLE: r[SEARCH_FEASIBLE],
+                SEARCH_OBJECTIVE: r.get(SEARCH_OBJECTIVE, ""),
                 "rms": r.get("rms", ""),
-                "evaluations": r["evaluations"],
-                "stop": ";".join(f"{k}={v}" for k, v in r["stop"].items()),
+                SEARCH_EVALUATIONS: r[SEARCH_EVALUATIONS],
+                SEARCH_STOP: ";".join(f"{k}={v}" for k, v in r[SEARCH_STOP].items()),
             }
         )
-        if "binding_constraint" in r:
-            b = r["binding_constraint"]
-            row["binding_constraint"] = b["name"]
+        if SEARCH_BINDING in r:
+            b = r[SEARCH_BINDING]
+            row[SEARCH_BINDING] = b["name"]
             row["binding_margin"] = b["margin"]
-        if "collapsed_layout" in r:
-            row["collapsed_layout"] = r["collapsed_layout"]
-        for path, pv in r.get("parameters", {}).items():
+        if SEARCH_COLLAPSED_LAYOUT in r:
+            row[SEARCH_COLLAPSED_LAYOUT] = r[SEARCH_COLLAPSED_LAYOUT]
+        for path, pv in r.get(SEARCH_PARAMETERS, {}).items():
             row[f"{path} [{pv['unit']}]"] = pv["value"]
-        _flat("assess", r.get("assess", {}), row)
+        _flat(SEARCH_ASSESS, r.get(SEARCH_ASSESS, {}), row)
         table.append(row)
     keys: list[str] = []
     for row in table:

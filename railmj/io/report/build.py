@@ -8,7 +8,7 @@ from pathlib import Path
 
 from railmj.assess.names import ASSESSMENT
 from railmj.core.errors import ConfigError, DataFileNotFoundError
-from railmj.core.keys import SUMMARY
+from railmj.core.keys import STUDY_SEARCHES, SUMMARY
 from railmj.io.report.assessment import assessment_page
 from railmj.io.report.page import load_matplotlib
 from railmj.io.report.study import study_page
@@ -44,10 +44,11 @@ def build_report(folder: str | Path, out: str | Path | None = None) -> dict:
         data = _load_json(d / ASSESSMENT, "assessment")
     elif (d / SUMMARY).is_file():
         data = _load_json(d / SUMMARY, "study summary")
-        if "searches" not in data:
+        if STUDY_SEARCHES not in data:
             raise ConfigError(
-                f"{str(d / 'summary.json')!r} is not the summary of a railmj optimise study "
-                "(it has no 'searches'); railmj report reads optimise and assess output folders"
+                f"{str(d / SUMMARY)!r} is not the summary of a railmj optimise study "
+                f"(it has no {STUDY_SEARCHES!r}); railmj report reads optimise and assess "
+                "output folders"
             )
         kind = "study"
     else:

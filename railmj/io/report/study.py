@@ -12,7 +12,21 @@ from typing import Any
 
 import numpy as np
 
-from railmj.core.keys import HISTORY
+from railmj.core.keys import (
+    HISTORY,
+    SEARCH_ASSESS,
+    SEARCH_COLLAPSED_LAYOUT,
+    SEARCH_EVALUATIONS,
+    SEARCH_FEASIBLE,
+    SEARCH_NAME,
+    SEARCH_OBJECTIVE,
+    SEARCH_PARAMETERS,
+    SEARCH_RANK,
+    SEARCH_STOP,
+    SEARCH_VEHICLE_CONFIG,
+    STUDY_SEARCHES,
+    STUDY_UNITS,
+)
 from railmj.io.report.page import (
     Page,
     cell,
@@ -49,23 +63,23 @@ def _stop_text(stop: Any) -> str:
 
 def study_page(folder: Path, summary: Mapping, Figure) -> Page:
     page = Page(f"railmj study: {summary.get('job', folder.name)}")
-    units = summary.get("units", {})
-    ounit = units.get("objective", "")
+    units = summary.get(STUDY_UNITS, {})
+    ounit = units.get(SEARCH_OBJECTIVE, "")
     page.p(
         f"Folder <code>{esc(folder)}</code>; method <b>{esc(summary.get('method'))}</b>, "
         f"objective <b>{esc(summary.get('objective'))}</b> [{esc(ounit)}], "
         f"{num(summary.get('wall_time'), 's')} of computing."
     )
-    searches = list(summary.get("searches", []))
-    ranked = sorted(searches, key=lambda r: (r.get("rank") is None, r.get("rank") or 0))
+    searches = list(summary.get(STUDY_SEARCHES, []))
+    ranked = sorted(searches, key=lambda r: (r.get(SEARCH_RANK) is None, r.get(SEARCH_RANK) or 0))
     page.h("Ranking")
     rows = []
     for r in ranked:
         rows.append(
             [
-                num(r.get("rank")),
-                esc(r.get("search")),
-                num(r.get("objective"), ounit) if r.get("feasible") else "infeasible",
+                num(r.get(SEARCH_RANK)),
+                esc(r.get(SEARCH_NAME)),
+                num(r.get(SEARCH_OBJECTIVE), ounit) if r.get(SEARCH_FEASIBLE) else "infeasible",
                 num(r.get("rms"), "m/s²"),
                 num(
                     None
@@ -73,11 +87,11 @@ def study_page(folder: Path, summary: Mapping, Figure) -> Page:
                     else 100.0 * r["improvement_over_first_search"],
                     "%",
                 ),
-                num(r.get("evaluations")),
+                num(r.get(SEARCH_EVALUATIONS)),
                 num(r.get("generations")),
-                esc(_stop_text(r.get("stop"))),
-                esc(r.get("collapsed_layout", "")),
-                esc(r.get("vehicle_config", "")),
+                esc(_stop_text(r.get(SEARCH_STOP))),
+                esc(r.get(SEARCH_COLLAPSED_LAYOUT, "")),
+                esc(r.get(SEARCH_VEHICLE_CONFIG, "")),
             ]
         )
     page.table(
@@ -103,29 +117,29 @@ def study_page(folder: Path, summary: Mapping, Figure) -> Page:
     page.table(
         ["search", "stop reason", "value"],
         [
-            [esc(r.get("search")), esc(k), cell(v)]
+            [esc(r.get(SEARCH_NAME)), esc(k), cell(v)]
             for r in ranked
-            for k, v in (r.get("stop") or {"–": None}).items()
+            for k, v in (r.get(SEARCH_STOP) or {"–": None}).items()
         ],
     )
     history = _read_history(folder / HISTORY)
     if history:
         _convergence(page, history, ranked, ounit, Figure)
-    best = [r for r in ranked if r.get("feasible") and r.get("parameters")]
+    best = [r for r in ranked if r.get(SEARCH_FEASIBLE) and r.get(SEARCH_PARAMETERS)]
     if best:
         page.h("Parameters of the best designs")
         keys: list[str] = []
         for r in best:
-            for k in r["parameters"]:
+            for k in r[SEARCH_PARAMETERS]:
                 if k not in keys:
                     keys.append(k)
         page.table(
             ["search", *keys],
             [
-                [esc(r["search"])]
+                [esc(r[SEARCH_NAME])]
                 + [
-                    num(r["parameters"][k]["value"], r["parameters"][k].get("unit", ""))
-                    if k in r["parameters"]
+                    num(r[SEARCH_PARAMETERS][k]["value"], r[SEARCH_PARAMETERS][k].get("unit", ""))
+                    if k in r[SEARCH_PARAMETERS]
                     else "–"
                     for k in keys
                 ]
@@ -134,11 +148,11 @@ def study_page(folder: Path, summary: Mapping, Figure) -> Page:
         )
     _sweep_figures(page, summary, searches, ounit, Figure)
     extra = []
-    _find_tables("", {k: v for k, v in summary.items() if k != "searches"}, extra)
+    _find_tables("", {k: v for k, v in summary.items() if k != STUDY_SEARCHES}, extra)
     for r in searches:
         _find_tables(f"searches[{r.get('search')}]", r, extra)
     for where, v in summary.items():
-        if isinstance(v, Mapping) and v and where not in ("units",) and not _has_tables(v):
+        if isinstance(v, Mapping) and v and where not in (STUDY_UNITS,) and not _has_tables(v):
             extra.append((where, [v]))
     if extra:
         page.h("Other tables of the summary")
@@ -170,14 +184,14 @@ def _find_tables(where: str, v: Any, out: list) -> None:
 
 
 def _convergence(page: Page, history, ranked, ounit: str, Figure) -> None:
-    order = [r.get("search") for r in ranked]
+    order = [r.get(SEARCH_NAME) for r in ranked]
     series: dict[str, tuple[list, list]] = {}
     counts: dict[str, int] = {}
     for row in history:
-        name = row.get("search", "")
+        name = row.get(SEARCH_NAME, "")
         counts[name] = counts.get(name, 0) + 1
-        obj = _float(row.get("objective"))
-        feasible = str(row.get("feasible", "True")).lower() not in ("false", "0", "")
+        obj = _float(row.get(SEARCH_OBJECTIVE))
+        feasible = str(row.get(SEARCH_FEASIBLE, "True")).lower() not in ("false", "0", "")
         if obj is None or not feasible:
             continue
         xs, ys = series.setdefault(name, ([], []))
@@ -217,22 +231,22 @@ def _sweep_figures(page: Page, summary: Mapping, searches, ounit: str, Figure) -
         rest = ", ".join(f"{k}={plain(r['sweep'].get(k))}" for k in others)
         return f"{r.get('group', r.get('search'))}" + (f" ({rest})" if rest else "")
 
-    quantities = {"objective": (lambda r: r.get("objective"), ounit)}
+    quantities = {"objective": (lambda r: r.get(SEARCH_OBJECTIVE), ounit)}
     leaves: dict[str, Any] = {}
     for r in with_sweep:
         f: dict = {}
-        flatten("", r.get("assess") or {}, f)
+        flatten("", r.get(SEARCH_ASSESS) or {}, f)
         for k, v in f.items():
             if _float(v) is not None and not isinstance(v, bool):
                 leaves.setdefault(k, None)
     for k in list(leaves)[:6]:
-        quantities[f"assess.{k}"] = (lambda r, k=k: _leaf(r.get("assess") or {}, k), "")
+        quantities[f"assess.{k}"] = (lambda r, k=k: _leaf(r.get(SEARCH_ASSESS) or {}, k), "")
     page.h(f"Against the swept {xkey}")
     for qname, (get, qunit) in quantities.items():
         groups: dict[str, tuple[list, list]] = {}
         for r in with_sweep:
             x, y = _float(r["sweep"].get(xkey)), _float(get(r))
-            if x is None or y is None or not r.get("feasible", True):
+            if x is None or y is None or not r.get(SEARCH_FEASIBLE, True):
                 continue
             xs, ys = groups.setdefault(label(r), ([], []))
             xs.append(x)
@@ -255,7 +269,7 @@ def _sweep_figures(page: Page, summary: Mapping, searches, ounit: str, Figure) -
         fig, ax = new_fig(Figure)
         groups2: dict[str, tuple[list, list]] = {}
         for r in with_sweep:
-            x, y = _float(get(r)), _float(r.get("objective"))
+            x, y = _float(get(r)), _float(r.get(SEARCH_OBJECTIVE))
             if x is None or y is None:
                 continue
             xs, ys = groups2.setdefault(label(r), ([], []))
