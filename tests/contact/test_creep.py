@@ -1,4 +1,5 @@
-"""Tier C checks of railmj.contact against the reference formulas and tables.
+"""railmj.contact.creep: the creep laws (linear, half, Johnson-Vermeulen, Polach) and
+their construction from a config, against the reference formulas.
 
 Each tolerance says where it comes from: the number of figures a reference value is
 quoted to, or the leading term of a series expansion of the law being tested.
@@ -11,39 +12,14 @@ import pytest
 
 from railmj.contact import (
     CREEP_LAWS,
-    G_STEEL,
     JohnsonVermeulen,
     LinearCreep,
     Polach,
-    contact_angle_parameter,
-    flange_force,
-    gravitational_stiffness,
-    hertz_coefficients,
-    hertz_ellipse,
-    kalker_coefficients,
-    kalker_creep_coefficients,
-    kinematic_wavelength,
     make_creep_law,
-    rcf_damage,
     seed_creep_coefficients,
-    tgamma,
-    usfd_wear_rate,
 )
 from railmj.core.errors import ConfigError, ParameterError
-
-# Seed two-axle model (vehicles.md section C)
-N_SEED = 7.971e4  # N
-R0_SEED = 0.45  # m
-LWY = 0.7  # m
-
-# Kalker table columns exactly as printed in wheel-rail.md (a/b = 0.1..1.0, b/a = 0.9..0.1)
-# fmt: off
-C11_TABLE = [3.618, 3.658, 3.712, 3.788, 3.862, 3.958, 4.042, 4.138, 4.232, 4.336,
-             4.436, 4.572, 4.748, 4.984, 5.302, 5.77, 6.54, 7.988, 11.94]
-C33_TABLE = [8.964, 4.548, 3.112, 2.41, 1.988, 1.716, 1.52, 1.38, 1.27, 1.184,
-             1.10, 1.023, 0.9424, 0.8638, 0.7852, 0.7074, 0.6284, 0.549, 0.4664]
-# fmt: on
-A_OVER_B_NODES = [0.1 * k for k in range(1, 11)] + [1.0 / (0.1 * k) for k in range(9, 0, -1)]
+from tests.contact.seed import N_SEED, R0_SEED
 
 
 @pytest.fixture
@@ -55,87 +31,6 @@ def seed_linear() -> LinearCreep:
 def polach_circle() -> Polach:
     # A 6 mm x 4 mm patch: realistic size, a != b so C11 != C22 matters.
     return Polach(6e-3, 4e-3, mu=0.4)
-
-
-# ---------------------------------------------------------------------------------------
-# Creep coefficients
-# ---------------------------------------------------------------------------------------
-
-
-def test_seed_coefficients_match_quoted_values():
-    f11, f22, f23 = seed_creep_coefficients(N_SEED, R0_SEED)
-    # Quoted to 4 significant figures, so they are exact to half a unit in the 4th figure.
-    np.testing.assert_allclose(f11, 1.291e7, rtol=0, atol=0.0005e7, err_msg="f11 [N]")
-    np.testing.assert_allclose(f22, 1.119e7, rtol=0, atol=0.0005e7, err_msg="f22 [N]")
-    np.testing.assert_allclose(f23, 2.835e4, rtol=0, atol=0.0005e4, err_msg="f23 [N m]")
-
-
-def test_seed_patch_is_the_hertz_circle():
-    # The seed's ab is Hertz for A = B = 1/(2 r0); same formula, so agreement to rounding.
-    a, b = hertz_ellipse(N_SEED, 0.5 / R0_SEED, 0.5 / R0_SEED)
-    ab_seed = (1.5 * (1 - 0.3**2) * N_SEED * R0_SEED / 2e11) ** (2 / 3)
-    np.testing.assert_allclose(a * b, ab_seed, rtol=1e-12)
-    assert a == b
-
-
-def test_kalker_table_values_at_nodes():
-    C11, C22, C23, C33 = kalker_coefficients(np.array(A_OVER_B_NODES))
-    # Node positions are computed in floating point (1/(0.1 k)), so allow a few ulps.
-    np.testing.assert_allclose(C11, C11_TABLE, rtol=1e-12, err_msg="C11")
-    np.testing.assert_allclose(C33, C33_TABLE, rtol=1e-12, err_msg="C33")
-    assert C22[9] == pytest.approx(3.732, rel=1e-12)
-    assert C23[18] == pytest.approx(15.28, rel=1e-12)
-
-
-def test_kalker_interpolation_is_continuous_at_one():
-    h = 1e-9
-    below = np.array(kalker_coefficients(1.0 - h))
-    at = np.array(kalker_coefficients(1.0))
-    above = np.array(kalker_coefficients(1.0 + h))
-    # Table slopes are O(1) per 0.1 of a/b, so a step of 1e-9 moves the values by ~1e-8.
-    np.testing.assert_allclose(below, at, atol=1e-7)
-    np.testing.assert_allclose(above, at, atol=1e-7)
-
-
-def test_kalker_interpolation_between_nodes_is_linear():
-    # Half way between a/b = 0.1 and 0.2 -> mean of the first two columns.
-    assert kalker_coefficients(0.15)[0] == pytest.approx((3.618 + 3.658) / 2, rel=1e-12)
-    # Half way between b/a = 0.2 and 0.1 (a/b = 5 and 10): interpolation is in b/a.
-    assert kalker_coefficients(1 / 0.15)[0] == pytest.approx((7.988 + 11.94) / 2, rel=1e-12)
-
-
-def test_kalker_creep_coefficients_g_form():
-    a, b = 5e-3, 5e-3
-    f11, f22, f23, f33 = kalker_creep_coefficients(a, b)
-    ab = a * b
-    assert f11 == pytest.approx(G_STEEL * ab * 4.336, rel=1e-12)
-    assert f22 == pytest.approx(G_STEEL * ab * 3.732, rel=1e-12)
-    assert f23 == pytest.approx(G_STEEL * ab**1.5 * 1.502, rel=1e-12)
-    assert f33 == pytest.approx(G_STEEL * ab**2 * 1.184, rel=1e-12)
-
-
-def test_hertz_circle_at_90_degrees():
-    assert hertz_coefficients(90.0) == (1.0, 1.0)
-    a, b = hertz_ellipse(1e5, 2.0, 2.0)
-    k = (1.5 * 1e5 * (1 - 0.3**2) / (2e11 * 4.0)) ** (1 / 3)
-    assert a == pytest.approx(k, rel=1e-14)
-    assert b == pytest.approx(k, rel=1e-14)
-
-
-def test_hertz_ellipse_at_a_table_node_and_orientation():
-    # cos(theta) = 0.5 (theta = 60 deg) for B = 3A: m = 1.486, n = 0.717.
-    A, B = 1.0, 3.0
-    k = (1.5 * 1e5 * (1 - 0.3**2) / (2e11 * (A + B))) ** (1 / 3)
-    a, b = hertz_ellipse(1e5, A, B)
-    assert a == pytest.approx(1.486 * k, rel=1e-12)  # long axis along the flatter x
-    assert b == pytest.approx(0.717 * k, rel=1e-12)
-    a2, b2 = hertz_ellipse(1e5, B, A)
-    assert (a2, b2) == pytest.approx((b, a), rel=1e-12)
-
-
-def test_hertz_refuses_extrapolation():
-    with pytest.raises(ParameterError, match="theta"):
-        hertz_ellipse(1e5, 1.0, 1000.0)
 
 
 # ---------------------------------------------------------------------------------------
@@ -387,67 +282,3 @@ def test_linear_coefficients_checked():
         LinearCreep(1e7, -1.0, 1e4)
     with pytest.raises(ParameterError, match="scale"):
         LinearCreep(1e7, 1e7, 1e4, scale=0.0)
-
-
-# ---------------------------------------------------------------------------------------
-# Energy, damage, wear
-# ---------------------------------------------------------------------------------------
-
-
-def test_tgamma():
-    fx, fy, mz = np.array([100.0, -200.0]), np.array([-50.0, 10.0]), np.array([1.0, 2.0])
-    xx, xy, ph = np.array([-1e-2, -1e-3]), np.array([2e-2, 3e-3]), np.array([0.5, -1.0])
-    np.testing.assert_allclose(tgamma(fx, fy, xx, xy), [1.0 + 1.0, 0.2 + 0.03])
-    np.testing.assert_allclose(tgamma(fx, fy, xx, xy, mz, ph), [2.5, 0.23 + 2.0])
-    with pytest.raises(ParameterError, match="phi"):
-        tgamma(fx, fy, xx, xy, Mz=mz)
-
-
-def test_rcf_damage_values_and_continuity():
-    assert rcf_damage(19.999) == 0.0
-    assert rcf_damage(20.0) == pytest.approx(0.0, abs=1e-20)
-    assert rcf_damage(65.0) == pytest.approx(2.22e-7 * 65 - 4.44e-6, rel=1e-12)
-    assert rcf_damage(65.0) == pytest.approx(1.0e-5, rel=2e-3)  # "peak 1.0e-5 at 65 N"
-    assert rcf_damage(175.0) == 0.0  # -7.5e-9 from rounding, clipped
-    assert rcf_damage(176.0) == 0.0
-    # Coefficients are quoted to 3 significant figures: each branch is uncertain by
-    # ~0.5 % of the 1e-5 peak, so the branches must meet to within 5e-8 at the joints.
-    h = 1e-9
-    for t in (20.0, 65.0, 175.0):
-        assert abs(rcf_damage(t + h) - rcf_damage(t - h)) < 5e-8
-    t = np.linspace(0, 300, 3001)
-    d = rcf_damage(t)
-    assert d.shape == t.shape and np.all(d >= 0) and d.max() <= 1.0e-5
-
-
-def test_usfd_wear_rate_regimes():
-    np.testing.assert_allclose(usfd_wear_rate([5.0, 30.0, 100.0]), [26.5, 55.0, 1467.0])
-    # Regime joints agree to the 3 figures quoted (55.12 vs 55.0; 55.68 vs 55.0).
-    assert abs(usfd_wear_rate(10.4 - 1e-9) - 55.0) < 0.2
-    assert abs(usfd_wear_rate(77.2 + 1e-9) - 55.0) < 0.7
-
-
-# ---------------------------------------------------------------------------------------
-# Flange contact and geometry
-# ---------------------------------------------------------------------------------------
-
-
-def test_flange_force_dead_band():
-    y = np.array([-0.012, -0.005, 0.0, 0.009, 0.0101])
-    f = flange_force(y)
-    np.testing.assert_allclose(f, [14.6e6 * 2.9e-3, 0, 0, 0, -14.6e6 * 1.0e-3], atol=1e-6)
-
-
-def test_geometry_helpers():
-    lam = kinematic_wavelength(R0_SEED, LWY, 0.2)
-    assert lam == pytest.approx(2 * np.pi * np.sqrt(0.45 * 0.7 / 0.2), rel=1e-15)
-    # quadrupling conicity halves the wavelength
-    assert kinematic_wavelength(R0_SEED, LWY, 0.8) == pytest.approx(lam / 2, rel=1e-14)
-    eps = contact_angle_parameter(50.7, 0.2, 0.05)
-    assert eps == pytest.approx(7.605, rel=1e-14)
-    _, _, f23 = seed_creep_coefficients(N_SEED, R0_SEED)
-    k = gravitational_stiffness(eps, LWY, N_SEED, f23, R0_SEED)
-    assert k == pytest.approx(2 * 7.605 / 0.7 * (N_SEED - f23 / 0.45), rel=1e-14)
-    assert k > 0
-    with pytest.raises(ParameterError, match="conicity"):
-        kinematic_wavelength(R0_SEED, LWY, 0.0)

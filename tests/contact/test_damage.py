@@ -70,3 +70,36 @@ def test_usfd_wear_rate_on_arrays():
     x = np.array([[1.0, 20.0], [100.0, 0.5]])
     want = np.array([[5.3, 55.0], [61.9 * 100 - 4723.0, 2.65]])
     np.testing.assert_allclose(usfd_wear_rate(x), want, rtol=1e-12)
+
+
+def test_tgamma_with_and_without_spin():
+    fx, fy, mz = np.array([100.0, -200.0]), np.array([-50.0, 10.0]), np.array([1.0, 2.0])
+    xx, xy, ph = np.array([-1e-2, -1e-3]), np.array([2e-2, 3e-3]), np.array([0.5, -1.0])
+    np.testing.assert_allclose(tgamma(fx, fy, xx, xy), [1.0 + 1.0, 0.2 + 0.03])
+    np.testing.assert_allclose(tgamma(fx, fy, xx, xy, mz, ph), [2.5, 0.23 + 2.0])
+    with pytest.raises(ParameterError, match="phi"):
+        tgamma(fx, fy, xx, xy, Mz=mz)
+
+
+def test_rcf_damage_values_and_continuity():
+    assert rcf_damage(19.999) == 0.0
+    assert rcf_damage(20.0) == pytest.approx(0.0, abs=1e-20)
+    assert rcf_damage(65.0) == pytest.approx(2.22e-7 * 65 - 4.44e-6, rel=1e-12)
+    assert rcf_damage(65.0) == pytest.approx(1.0e-5, rel=2e-3)  # "peak 1.0e-5 at 65 N"
+    assert rcf_damage(175.0) == 0.0  # -7.5e-9 from rounding, clipped
+    assert rcf_damage(176.0) == 0.0
+    # Coefficients are quoted to 3 significant figures: each branch is uncertain by
+    # ~0.5 % of the 1e-5 peak, so the branches must meet to within 5e-8 at the joints.
+    h = 1e-9
+    for t in (20.0, 65.0, 175.0):
+        assert abs(rcf_damage(t + h) - rcf_damage(t - h)) < 5e-8
+    t = np.linspace(0, 300, 3001)
+    d = rcf_damage(t)
+    assert d.shape == t.shape and np.all(d >= 0) and d.max() <= 1.0e-5
+
+
+def test_usfd_wear_rate_values_and_regime_joints():
+    np.testing.assert_allclose(usfd_wear_rate([5.0, 30.0, 100.0]), [26.5, 55.0, 1467.0])
+    # Regime joints agree to the 3 figures quoted (55.12 vs 55.0; 55.68 vs 55.0).
+    assert abs(usfd_wear_rate(10.4 - 1e-9) - 55.0) < 0.2
+    assert abs(usfd_wear_rate(77.2 + 1e-9) - 55.0) < 0.7

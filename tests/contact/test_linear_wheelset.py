@@ -9,8 +9,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railmj.contact.linear_wheelset import LinearWheelset, flange_force
+from railmj.contact.coefficients import seed_creep_coefficients
+from railmj.contact.linear_wheelset import (
+    LinearWheelset,
+    contact_angle_parameter,
+    flange_force,
+    gravitational_stiffness,
+    kinematic_wavelength,
+)
 from railmj.core.errors import ParameterError
+from tests.contact.seed import LWY, N_SEED, R0_SEED
 from tests.reference import two_axle as ref
 
 V = 31.0
@@ -111,3 +119,24 @@ def test_decay_rate_is_the_faster_of_the_creep_rates():
 def test_an_unknown_law_is_refused():
     with pytest.raises(ParameterError, match=r"contact\.law.*'linear'.*'fastsim'"):
         _ws(law="fastsim")
+
+
+def test_flange_force_dead_band():
+    y = np.array([-0.012, -0.005, 0.0, 0.009, 0.0101])
+    f = flange_force(y)
+    np.testing.assert_allclose(f, [14.6e6 * 2.9e-3, 0, 0, 0, -14.6e6 * 1.0e-3], atol=1e-6)
+
+
+def test_geometry_helpers():
+    lam = kinematic_wavelength(R0_SEED, LWY, 0.2)
+    assert lam == pytest.approx(2 * np.pi * np.sqrt(0.45 * 0.7 / 0.2), rel=1e-15)
+    # quadrupling conicity halves the wavelength
+    assert kinematic_wavelength(R0_SEED, LWY, 0.8) == pytest.approx(lam / 2, rel=1e-14)
+    eps = contact_angle_parameter(50.7, 0.2, 0.05)
+    assert eps == pytest.approx(7.605, rel=1e-14)
+    _, _, f23 = seed_creep_coefficients(N_SEED, R0_SEED)
+    k = gravitational_stiffness(eps, LWY, N_SEED, f23, R0_SEED)
+    assert k == pytest.approx(2 * 7.605 / 0.7 * (N_SEED - f23 / 0.45), rel=1e-14)
+    assert k > 0
+    with pytest.raises(ParameterError, match="conicity"):
+        kinematic_wavelength(R0_SEED, LWY, 0.0)
