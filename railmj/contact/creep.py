@@ -38,6 +38,7 @@ __all__ = [
     "JohnsonVermeulen",
     "LinearCreep",
     "Polach",
+    "linear_creep_forces",
     "make_creep_law",
 ]
 
@@ -77,6 +78,18 @@ class CreepLaw:
             Spin moment about the contact normal [N m].
         """
         raise NotImplementedError
+
+
+def linear_creep_forces(xi_x, xi_y, phi, f11, f22, f23, f33=0.0):
+    """Kalker's linear creep forces of the rail on the wheel: ``(Fx, Fy, Mz)`` [N, N,
+    N m] from the creepages ``xi_x``, ``xi_y`` [-] and the spin ``phi`` [rad/m]::
+
+        Fx = -f11 xi_x,   Fy = -f22 xi_y - f23 phi,   Mz = f23 xi_y - f33 phi
+
+    The one definition of the linear law: plain arithmetic, so floats (the Python force
+    path's callback) and arrays (:class:`LinearCreep`) alike; the C force path performs
+    the same operations (checked bit for bit in the tests)."""
+    return -f11 * xi_x, -f22 * xi_y - f23 * phi, f23 * xi_y - f33 * phi
 
 
 class LinearCreep(CreepLaw):
@@ -125,10 +138,7 @@ class LinearCreep(CreepLaw):
         return cls(*seed_creep_coefficients(N, r0, **kwargs), 0.0, scale=scale)
 
     def forces(self, xi_x, xi_y, phi, N=None):
-        fx = -self._sf11 * xi_x
-        fy = -self._sf22 * xi_y - self._sf23 * phi
-        mz = self._sf23 * xi_y - self._sf33 * phi
-        return fx, fy, mz
+        return linear_creep_forces(xi_x, xi_y, phi, self._sf11, self._sf22, self._sf23, self._sf33)
 
     forces.__doc__ = CreepLaw.forces.__doc__
 

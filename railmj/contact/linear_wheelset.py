@@ -41,9 +41,11 @@ from railmj.core.schema import check_finite_array, check_positive_array, scalar_
 __all__ = [
     "LinearWheelset",
     "contact_angle_parameter",
+    "creepage_terms",
     "flange_force",
     "gravitational_stiffness",
     "kinematic_wavelength",
+    "wheelset_resultants",
 ]
 
 
@@ -112,12 +114,11 @@ class LinearWheelset:
     def creepages(self, yr, psi, ydot, psidot, curvature):
         """Per-wheel creepages: ``xi_x`` (..., 2) [left, right], ``xi_y`` and ``phi``
         (...) (equal on both wheels in this model) [-], [-], [rad/m]."""
-        V, e, r0 = self.speed, self.half_gauge, self.rolling_radius
-        a = e * psidot / V + self.conicity * yr / r0 + e * curvature
-        xi_x = np.stack([-a, a], axis=-1)
-        xi_y = ydot / V - psi
-        phi = -self.epsilon * yr / (r0 * e)
-        return xi_x, xi_y, phi
+        a, xi_y, phi = creepage_terms(
+            yr, psi, ydot, psidot, curvature, self.half_gauge, self.rolling_radius,
+            self.conicity, self.speed, self.epsilon,
+        )  # fmt: skip
+        return np.stack([-a, a], axis=-1), xi_y, phi
 
     def wheel_forces(self, xi_x, xi_y, phi):
         """Creep forces of the rail on each wheel ``(Fx, Fy)``, each (..., 2) [N]."""
@@ -142,9 +143,10 @@ class LinearWheelset:
         yr = y - ya
         xi_x, xi_y, phi = self.creepages(yr, psi, ydot, psidot, curvature)
         Fx, Fy = self.wheel_forces(xi_x, xi_y, phi)
-        lateral = (Fy[..., 0] + Fy[..., 1]) + self.normal_lateral(yr)
-        yaw = self.half_gauge * (Fx[..., 1] - Fx[..., 0])
-        return lateral, yaw
+        return wheelset_resultants(
+            Fx[..., 0], Fx[..., 1], Fy[..., 0], Fy[..., 1], self.normal_lateral(yr),
+            self.half_gauge,
+        )  # fmt: skip
 
     def wheel_quantities(self, y, psi, ydot, psidot, ya, curvature) -> dict:
         """Per-wheel creepages, creep forces, lateral force on the rail ``Y`` and Tγ.
@@ -176,6 +178,26 @@ class LinearWheelset:
         lat = 2.0 * self.f22 / (self.speed * mass)
         yaw = 2.0 * self.f11 * self.half_gauge**2 / (self.speed * yaw_inertia)
         return max(lat, yaw)
+
+
+def creepage_terms(yr, psi, ydot, psidot, curvature, e, r0, lam, V, eps):
+    """The linear model's creepages (module docstring) as ``(a, xi_y, phi)``: the
+    longitudinal creepage is ``xi_x = [-a, a]`` on the [left, right] wheels, ``xi_y``
+    [-] and the spin ``phi`` [rad/m] are equal on both.
+
+    The one definition of these formulas: plain arithmetic on floats (the Python force
+    path's callback, :mod:`railmj.sim.forces`) or arrays (:class:`LinearWheelset`)
+    alike. The C force path performs the same operations, checked bit for bit.
+    """
+    a = e * psidot / V + lam * yr / r0 + e * curvature
+    return a, ydot / V - psi, -eps * yr / (r0 * e)
+
+
+def wheelset_resultants(fx_left, fx_right, fy_left, fy_right, normal, e):
+    """Lateral force [N] and yaw moment [N m] of the rails on a wheelset from its wheels'
+    creep forces and the lateral force ``normal`` of the normal forces (and the flange):
+    ``(Fy_L + Fy_R + normal, e (Fx_R - Fx_L))``; floats or arrays alike."""
+    return (fy_left + fy_right) + normal, e * (fx_right - fx_left)
 
 
 def flange_force(y, clearance: float = FLANGE_CLEARANCE, stiffness: float = FLANGE_STIFFNESS):

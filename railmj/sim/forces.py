@@ -13,11 +13,15 @@ Two parts:
 
 :func:`make_callback` returns the ``mjcb_control`` callback. Its default *fast* path
 works on plain Python floats (RK4 calls it four times a step, and NumPy's per-call
-overhead on arrays of two or four elements dominated the step cost); it performs the
-same floating-point operations in the same order as the NumPy reference path
-(``fast=False``, which calls :meth:`LinearWheelset.wheelset_forces`), so both give
-identical results (``tests/sim/test_fast_paths.py``). The native path (:mod:`railmj.sim.native`,
-C) reads the same :class:`ForceTables` and performs the same operations again.
+overhead on arrays of two or four elements dominated the step cost), but through the same
+functions as the NumPy reference path (``fast=False``, which calls
+:meth:`LinearWheelset.wheelset_forces`): the creepages
+(:func:`railmj.contact.linear_wheelset.creepage_terms`), the linear creep law
+(:func:`railmj.contact.creep.linear_creep_forces`) and the wheelset's resultants
+(:func:`railmj.contact.linear_wheelset.wheelset_resultants`) are written once, for floats
+and arrays alike, so both paths give identical results (``tests/sim/``). The native path
+(:mod:`railmj.sim.native`, C) reads the same :class:`ForceTables` and performs the same
+operations in C, checked bit for bit against them.
 """
 
 from __future__ import annotations
@@ -26,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from railmj.contact.creep import linear_creep_forces
+from railmj.contact.linear_wheelset import creepage_terms, wheelset_resultants
 from railmj.core.callbacks import NetworkControls
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
@@ -355,19 +361,15 @@ def make_callback(ft: ForceTables, fast: bool = True):
         f = d.qfrc_applied
         f[dofs] = F[k]
         for iy, ip, dy, dp, o, e, r0, lam, V, f11, f22, f23, eps, kg in params:
-            y = float(q[iy]) - row[o]
+            yr = (float(q[iy]) - row[o]) - row[o + 4]
             ydot = float(u[dy]) - row[o + 1]
             psi = float(q[ip]) - row[o + 2]
             psidot = float(u[dp]) - row[o + 3]
-            yr = y - row[o + 4]
-            a = e * psidot / V + lam * yr / r0 + e * row[o + 5]
-            xi_y = ydot / V - psi
-            phi = -eps * yr / (r0 * e)
-            fy = -f22 * xi_y - f23 * phi
-            fx_l = -f11 * -a
-            fx_r = -f11 * a
-            f[dy] += (fy + fy) + -kg * yr
-            f[dp] += e * (fx_r - fx_l)
+            a, xi_y, phi = creepage_terms(yr, psi, ydot, psidot, row[o + 5], e, r0, lam, V, eps)
+            fx, fy, _ = linear_creep_forces(a, xi_y, phi, f11, f22, f23)  # the right wheel's
+            lat, yaw = wheelset_resultants(-fx, fx, fy, fy, -kg * yr, e)
+            f[dy] += lat
+            f[dp] += yaw
 
     return callback
 
