@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose, assert_array_equal
 
 from railmj.core.errors import ParameterError, TrackError
 from railmj.track import make_track
@@ -112,3 +113,51 @@ def test_kink_is_a_triangle():
         Kink(amplitude=11.7, start=0.0, length=6.0)
     with pytest.raises(ParameterError, match=r"kink.length"):
         Kink(amplitude=0.01, start=0.0, length=0.0)
+
+
+def test_curve_from_times_matches_lengths():
+    v, radius, cant = 20.0, -500.0, 0.08
+    timed = Curve.from_times(v, [2, 1, 6, 1], radius=radius, cant=cant)
+    by_length = make_track(
+        {"kind": "curve", "radius": radius, "cant": cant, "straight_in": 40.0,
+         "transition_in": 20.0, "steady": 120.0, "transition_out": 20.0}
+    )  # fmt: skip
+    by_config = make_track(
+        {"kind": "curve", "radius": radius, "cant": cant, "speed": v, "times": [2, 1, 6, 1]}
+    )
+    assert timed.describe() == by_length.describe() == by_config.describe()
+    k = 1 / radius
+    s = np.array([0.0, 39.9, 50.0, 60.0, 100.0, 180.0, 190.0, 200.0, 1e4, -5.0])
+    smp = timed.sample(s)
+    # Exact piecewise-linear values (rtol 1e-14: a few roundings of s/length).
+    assert_allclose(smp.curvature, [0, 0, k / 2, k, k, k, k / 2, 0, 0, 0], rtol=1e-14, atol=0)
+    assert_allclose(smp.cant, np.sign(radius) * cant * smp.curvature / k, rtol=1e-14)
+    assert_allclose(
+        smp.curvature_ds, [0, 0, k / 20, 0, 0, -k / 20, -k / 20, 0, 0, 0], rtol=1e-14, atol=0
+    )
+    assert_array_equal(smp.lateral, 0.0)
+    assert timed.length == pytest.approx(200.0)
+
+
+def test_curve_reference_case_cant_deficiency():
+    # track.md: R = 200 m, 100 mm cant, 18 m/s -> ~150 mm deficiency, 1:400 gradient.
+    cant = cant_angle(0.100)
+    curve = Curve(radius=200.0, cant=cant, transition_in=40.0, steady=100.0, transition_out=40.0)
+    assert cant_deficiency(18.0, 200.0, cant) == pytest.approx(0.150, abs=0.003)
+    height_gradient = 1.5 * math.sin(curve.sample(40.0).cant) / 40.0
+    assert height_gradient == pytest.approx(1 / 400)
+    # curvature_ds is the exact slope of curvature (central difference on a line).
+    e = 1e-3
+    s = np.array([10.0, 150.0, 170.0])
+    fd = (curve.sample(s + e).curvature - curve.sample(s - e).curvature) / (2 * e)
+    assert_allclose(curve.sample(s).curvature_ds, fd, rtol=1e-9)
+
+
+def test_kink_peak_and_slope():
+    kink = make_track({"kind": "kink", "amplitude": 0.0117, "start": 100.0, "length": 6.0})
+    s = np.array([99.0, 100.0, 101.5, 103.0, 104.5, 106.0, 107.0])
+    smp = kink.sample(s)
+    assert_allclose(smp.lateral, [0, 0, 0.00585, 0.0117, 0.00585, 0, 0], rtol=1e-14, atol=1e-18)
+    slope = 0.0117 / 3.0  # ≈ 0.0039 rad, the reference gradient
+    assert_allclose(smp.lateral_ds, [0, slope, slope, -slope, -slope, 0, 0], rtol=1e-14)
+    assert slope == pytest.approx(0.0039)
