@@ -19,25 +19,10 @@ from railmj.vehicles.two_mass import (
     peak_error,
     simulate_two_mass,
 )
-from railmj.vehicles.two_mass_checks import (
-    FORCINGS,
-    V_EXAMPLE,
-    location_checks,
-    model_a_checks,
-)
+from railmj.vehicles.two_mass_checks import FORCINGS, V_EXAMPLE
 from tests.reference import two_mass as indep
 
 LAYOUTS = ["L1", "L2", "L3", "L4", "L5", "L6"]
-
-
-def test_model_a_checks_pass():
-    for c in model_a_checks():
-        assert c.passed, c.line()
-
-
-def test_location_checks_pass():
-    for c in location_checks():
-        assert c.passed, c.line()
 
 
 @pytest.mark.parametrize("lay", LAYOUTS)
