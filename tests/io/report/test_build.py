@@ -1,0 +1,79 @@
+"""railmj.io.report.build: ``railmj report DIR`` finds what the folder holds, refuses
+what it cannot read, and writes the page with its figures beside it."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from railmj.core.errors import ConfigError, DataFileNotFoundError
+from railmj.io.report import build_report
+from tests.clihelp import railmj
+
+
+def test_report_without_matplotlib_says_so(study, tmp_path):
+    """A matplotlib that cannot be imported (a stub first on the path) stands for one
+    that is not installed."""
+    stub = tmp_path / "stub" / "matplotlib"
+    stub.mkdir(parents=True)
+    (stub / "__init__.py").write_text("raise ImportError('No module named matplotlib')\n")
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "stub")}
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "railmj.cli",
+            "report",
+            str(study),
+            "--out",
+            str(tmp_path / "x.html"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert r.returncode == 2, r.stderr
+    assert "matplotlib" in r.stderr and "railmj[viz]" in r.stderr
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_report_of_a_folder_without_results(tmp_path):
+    r = railmj("report", tmp_path)
+    assert r.returncode == 2 and "neither assessment.json" in r.stderr
+    r = railmj("report", tmp_path / "missing")
+    assert r.returncode == 2 and "does not exist" in r.stderr
+    (tmp_path / "summary.json").write_text('{"job": 1}')
+    r = railmj("report", tmp_path)
+    assert r.returncode == 2 and "not the summary of a railmj optimise study" in r.stderr
+
+
+def test_build_report_tells_a_study_from_an_assessment(tmp_path):
+    """In process, on folders holding only their JSON: the kind comes from the file
+    found (an assessment's before a summary), the page goes to ``out`` or
+    ``DIR/report.html``, and the figures listed are the files written beside it."""
+    (tmp_path / "summary.json").write_text(json.dumps({"job": "tiny", "searches": []}))
+    files = build_report(tmp_path)
+    assert files["kind"] == "study" and files["html"] == tmp_path / "report.html"
+    assert files["figures"] == []  # no history: no convergence figure
+    assert "<title>railmj study: tiny</title>" in files["html"].read_text(encoding="utf-8")
+    (tmp_path / "assessment.json").write_text(json.dumps({"status": "passed", "checks": []}))
+    files = build_report(tmp_path, tmp_path / "a" / "page.html")
+    assert files["kind"] == "assessment" and files["html"] == tmp_path / "a" / "page.html"
+    assert "Every check with a limit passed." in files["html"].read_text(encoding="utf-8")
+
+
+def test_build_report_refuses_unreadable_json_naming_the_file(tmp_path):
+    (tmp_path / "summary.json").write_text("{not json")
+    with pytest.raises(ConfigError, match=r"study summary .*summary.json.* is not readable JSON"):
+        build_report(tmp_path)
+    (tmp_path / "summary.json").write_text("[1, 2]")
+    with pytest.raises(ConfigError, match=r"summary.json.* must hold a JSON object"):
+        build_report(tmp_path)
+    with pytest.raises(DataFileNotFoundError, match="is a file, not a folder"):
+        build_report(tmp_path / "summary.json")
+    assert not (tmp_path / "report.html").exists()

@@ -1,0 +1,61 @@
+"""railmj.io.report.study: a study's page (ranking, stop reasons, convergence, the best
+designs' parameters, every other table of the summary, the sweep figures)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+from tests.clihelp import railmj
+from tests.io.report.pages import assert_self_contained, images_match_files, read_page
+
+
+def test_report_of_a_study(study, tmp_path):
+    html = tmp_path / "pages" / "study.html"  # its folder is created
+    r = railmj("report", study, "--out", html)
+    assert r.returncode == 0, r.stderr
+    text, rest = read_page(html)
+    assert_self_contained(text, rest)
+    assert images_match_files(text, html) >= 1  # the convergence figure
+    summary = json.loads((study / "summary.json").read_text())
+    for heading in ("Ranking", "Stop reasons", "Convergence", "Parameters of the best designs"):
+        assert f"<h2>{heading}</h2>" in text
+    assert rest.count("<table") >= 4
+    for row in summary["searches"]:
+        assert f"<td>{row['search']}</td>" in text
+        for reason in row["stop"]:
+            assert reason in text
+        for path in row["parameters"]:
+            assert path in text
+    # the ranking lists the searches in rank order
+    first, second = summary["ranking"]
+    assert text.index(f"<td>1</td><td>{first}</td>") < text.index(f"<td>2</td><td>{second}</td>")
+
+
+def test_report_renders_extra_tables_and_sweeps_generically(study, tmp_path):
+    """A sweep or trade-off job's summary holds tables and sweep values of its own; the
+    report shows them without knowing them."""
+    d = tmp_path / "study"
+    shutil.copytree(study, d)
+    s = json.loads((d / "summary.json").read_text())
+    s["tradeoff_table"] = [
+        {"Kx": 5e5, "layout": "Ly4", "tgamma_mean": 12.5},
+        {"Kx": 1e6, "layout": "Ly4", "tgamma_mean": 17.25},
+    ]
+    s["sweep"] = {"longitudinal.Kx": {"values": [5e5, 1e6], "unit": "N/m"}}
+    for i, row in enumerate(s["searches"]):
+        row["group"] = "Ly"
+        row["sweep"] = {"longitudinal.Kx": [5e5, 1e6][i]}
+        row["assess"] = {"curving": {"tgamma_mean": [12.5, 17.25][i]}}
+        row["constraints"] = [{"speed": 31.0, "conicity": 0.3, "ratio": 0.9, "margin": 0.2}]
+    (d / "summary.json").write_text(json.dumps(s))
+    r = railmj("report", d)
+    assert r.returncode == 0, r.stderr
+    text, rest = read_page(d / "report.html")
+    assert_self_contained(text, rest)
+    assert "<h3>tradeoff_table</h3>" in text and "<th>tgamma_mean</th>" in text
+    assert "<td>17.25</td>" in text
+    assert "constraints" in text and "<th>margin</th>" in text
+    assert "Against the swept longitudinal.Kx" in text
+    assert (d / "report_tradeoff.png").is_file()
+    assert images_match_files(text, d / "report.html") >= 3
