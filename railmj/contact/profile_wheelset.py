@@ -265,7 +265,7 @@ def profile_force_table(table, E: float = E_STEEL, nu: float = NU_STEEL) -> dict
     return out
 
 
-def _with_resultants(c: dict) -> dict:
+def with_resultants(c: dict) -> dict:
     """Add each contact's vertical ``Fz`` and lateral ``Flat`` force on the wheelset
     (track frame) to its normal force ``N`` and in-plane creep force ``Fy`` at its
     contact angle ``gamma`` (item 7 of the module docstring)."""
@@ -457,27 +457,14 @@ class ProfileWheelset:
             fx[live], fy[live] = res[0], res[1]
         return fx.reshape(shape), fy.reshape(shape)
 
-    def contact_forces(
-        self, yr, psi, ydot, psidot, curvature, dW=0.0, dM=0.0, native: bool = False
-    ) -> dict:
+    def contact_forces(self, yr, psi, ydot, psidot, curvature, dW=0.0, dM=0.0) -> dict:
         """Everything at every contact point: arrays (..., 2 wheels, 2 slots).
 
         ``dW`` [N], ``dM`` [N m]: the wheelset's vertical load and roll moment beyond the
-        static ones (the primary suspension's dynamic forces), shape (...).
-        With ``native``, the native force code computes the points (the same operations,
-        equal to this reference to round-off: ``tests/contact/test_profile_wheelset.py``), where
-        it is built and handles the law; a sample it stops on (a wheel lifting, a shift
-        beyond the table) is left to this reference, which raises with the message.
+        static ones (the primary suspension's dynamic forces), shape (...). This is the
+        readable reference; :func:`railmj.sim.native.contact_forces` computes the same
+        points in C (a run's outputs take them from there, as its callback did).
         """
-        if native and self.law != "fastsim":
-            from railmj.sim.native import POINT_VALUES, profile_points
-
-            res = profile_points(self, yr, psi, ydot, psidot, curvature, dW, dM)
-            if res is not None and not res[1][0]:
-                inputs = (yr, psi, ydot, psidot, curvature, dW, dM)
-                shape = np.broadcast_shapes(*(np.shape(v) for v in inputs))
-                pts = res[0].reshape(shape + (2, 2, len(POINT_VALUES)))
-                return _with_resultants({k: pts[..., i] for i, k in enumerate(POINT_VALUES)})
         t = self._t
         yr = np.asarray(yr, dtype=float)
         lo, hi = t["y0"], t["y0"] + (t["n"] - 1) * t["dy"]
@@ -534,7 +521,7 @@ class ProfileWheelset:
             N = Nw[..., None] * share + wall
             Fx, Fy = self._creep(xi_x, xi_y, phi, N, g)
             kappa = np.where(N > 0.0, Fy / np.where(N > 0.0, N, 1.0), 0.0)
-        return _with_resultants({
+        return with_resultants({
             "xi_x": xi_x, "xi_y": np.broadcast_to(xi_y, xi_x.shape), "phi": phi,
             "N": N, "Fx": Fx, "Fy": Fy, "gamma": gam, "r": r, "p": p,
         })  # fmt: skip
@@ -549,14 +536,19 @@ class ProfileWheelset:
         return lateral, yaw
 
     def wheel_quantities(
-        self, y, psi, ydot, psidot, ya, curvature, dW=0.0, dM=0.0, native: bool = False
+        self, y, psi, ydot, psidot, ya, curvature, dW=0.0, dM=0.0, contact: dict | None = None
     ) -> dict:
         """Per wheel (..., 2): ``Y`` (lateral, wheel on rail), ``Q`` (vertical), creepages
         and creep forces of the main point, ``tgamma`` (both points); per point
-        (..., 2, 2): ``N``, ``Y_point``, ``Q_point``, ``gamma``; ``two_point`` (bool)."""
+        (..., 2, 2): ``N``, ``Y_point``, ``Q_point``, ``gamma``; ``two_point`` (bool).
+
+        ``contact``: the contact points of these states if already computed (by the
+        native code: :func:`railmj.sim.native.contact_forces`), else computed here."""
         from railmj.contact.damage import tgamma
 
-        c = self.contact_forces(np.asarray(y) - ya, psi, ydot, psidot, curvature, dW, dM, native)
+        c = contact
+        if c is None:
+            c = self.contact_forces(np.asarray(y) - ya, psi, ydot, psidot, curvature, dW, dM)
         tg = tgamma(c["Fx"], c["Fy"], c["xi_x"], c["xi_y"])
         return {
             "xi_x": c["xi_x"][..., 0],

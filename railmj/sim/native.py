@@ -38,6 +38,7 @@ __all__ = [
     "NativeForces",
     "available",
     "central_columns",
+    "contact_forces",
     "profile_points",
     "reason_unavailable",
 ]
@@ -328,3 +329,25 @@ def profile_points(contact, yr, psi, ydot, psidot, kap, dW, dM):
         _addr(par), _addr(tab), n, *(_addr(v) for v in ins), _addr(out), _addr(status)
     )
     return out, status
+
+
+def contact_forces(contact, yr, psi, ydot, psidot, curvature, dW, dM) -> dict:
+    """A profile contact's points (``ProfileWheelset.contact_forces`` of
+    :mod:`railmj.contact.profile_wheelset`) computed by the native force code where it
+    is built and handles the contact's law (the same operations, equal to the NumPy
+    reference to round-off); elsewhere, and for
+    a sample the native code stops on (a wheel lifting, a shift beyond the table), the
+    reference, which raises with the message."""
+    from railmj.contact.profile_wheelset import with_resultants
+
+    res = (
+        None
+        if contact.law == "fastsim"
+        else profile_points(contact, yr, psi, ydot, psidot, curvature, dW, dM)
+    )
+    if res is None or res[1][0]:
+        return contact.contact_forces(yr, psi, ydot, psidot, curvature, dW, dM)
+    inputs = (yr, psi, ydot, psidot, curvature, dW, dM)
+    shape = np.broadcast_shapes(*(np.shape(v) for v in inputs))
+    pts = res[0].reshape(shape + (2, 2, len(POINT_VALUES)))
+    return with_resultants({k: pts[..., i] for i, k in enumerate(POINT_VALUES)})

@@ -27,6 +27,7 @@ import numpy as np
 
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import ParameterError
+from railmj.sim.native import contact_forces
 
 __all__ = ["OutputModel", "TrackAt"]
 
@@ -170,7 +171,9 @@ class OutputModel:
             args = (y, psi, ydot, psidot, track.ya[:, i], track.curv[:, i])
             if self.profiles:
                 dW, dM = self._box_dynamic(i, ws, qpos, qvel, track)
-                wq = ws.contact.wheel_quantities(*args, dW, dM, native=True)
+                yr, kap = y - track.ya[:, i], track.curv[:, i]
+                c = contact_forces(ws.contact, yr, psi, ydot, psidot, kap, dW, dM)
+                wq = ws.contact.wheel_quantities(*args, dW, dM, contact=c)
                 for k in _POINT_SIGNALS:
                     cols[k].append(_point_signal(k, wq))
             else:

@@ -20,6 +20,7 @@ from railmj.contact.shipped_profiles import shipped_profile
 from railmj.contact.tabulation import contact_table
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
+from railmj.sim.native import contact_forces as native_contact_forces
 from railmj.sim.simulate import prepare_run, run_prepared
 from railmj.vehicles import load_vehicle_params
 from tests.clihelp import railmj
@@ -329,7 +330,7 @@ def test_native_contact_points_equal_the_reference(table, law):
     kap = rng.choice([0.0, 1 / 300, -1 / 500], n)
     dW, dM = rng.normal(0, 4e3, n), rng.normal(0, 1.5e3, n)
     pw = ProfileWheelset(30.0, table, law=law, mu=0.32, static_loads=(Q0, 0.96 * Q0))
-    a = pw.contact_forces(yr, psi, ydot, psidot, kap, dW, dM, native=True)
+    a = native_contact_forces(pw, yr, psi, ydot, psidot, kap, dW, dM)
     b = pw.contact_forces(yr, psi, ydot, psidot, kap, dW, dM)
     assert set(a) == set(b)
     assert np.any(b["N"][..., 1] > 0)  # flange contact is among the states
@@ -337,4 +338,4 @@ def test_native_contact_points_equal_the_reference(table, law):
         scale = Q0 if k in ("N", "Fx", "Fy", "Fz", "Flat") else 1.0
         np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-10 * scale, err_msg=k)
     with pytest.raises(SimulationError, match="lifts"):
-        pw.contact_forces(np.array([0.0, 7.4e-3]), 0.0, 0.0, 0.0, 0.0, -2.2 * Q0, 0.0, native=True)
+        native_contact_forces(pw, np.array([0.0, 7.4e-3]), 0.0, 0.0, 0.0, 0.0, -2.2 * Q0, 0.0)
