@@ -45,7 +45,9 @@ class Parameter:
         else:
             u = (x - self.min) / (self.max - self.min)
         if self.limits:
-            return self.LIMIT_BAND + u * (1.0 - 2.0 * self.LIMIT_BAND)
+            # within [b, 1 - b], ends included: round-off must not carry max to inf
+            b = self.LIMIT_BAND
+            return min(max(b + u * (1.0 - 2.0 * b), b), 1.0 - b)
         return u
 
 
