@@ -2,7 +2,7 @@
 
 Both evaluate the ride measure (``rms_lateral_accel``: RMS lateral acceleration at the
 ride points, averaged) of the same config: the same track realisation and the same
-metrics window. Time domain: ``railmj.sim.simulate.simulate(config, force="native")`` end
+metrics window. Time domain: ``railmj.run.simulate.simulate(config, force="native")`` end
 to end (vehicle build, time-step choice, track table, stepping, post-processing).
 Frequency domain: ``railmj.analysis.frequency.ride_evaluation(config)`` as the optimiser calls
 it (the compiled vehicle reused and updated in place). Each repetition perturbs one
@@ -33,7 +33,7 @@ import time
 import _bench  # noqa: F401  (one BLAS thread; before NumPy)
 
 from railmj.analysis.frequency import ride_evaluation
-from railmj.sim.simulate import simulate
+from railmj.run.simulate import simulate
 
 TARGET = 100.0
 FREQ_PER_REP = 5  # frequency evaluations per repetition (their median is the repetition's)

@@ -24,7 +24,7 @@ an ERRI low track (all four channels), full/bare <= 1.5 (the issue's target for 
 (``vehicle.contact.kind = "profiles"``, laws polach and johnson-vermeulen), full run
 per step <= 1.5x the same vehicle's linear-contact full run at the same time step
 (forced through ``simulation.timestep``). Each run's time step is chosen automatically
-from accuracy (``railmj.sim.simulate.choose_timestep``); the chosen dt of each case is
+from accuracy (``railmj.run.simulate.choose_timestep``); the chosen dt of each case is
 printed, including the one the profile runs would choose themselves.
 
 Run: ``.venv/bin/python benchmarks/step_cost.py`` (about 25 s on a loaded 2-core
@@ -41,7 +41,7 @@ import _bench  # first: one BLAS thread, before NumPy
 import mujoco
 
 from railmj.core.errors import RailmjError
-from railmj.sim.simulate import PreparedRun, prepare_run, run_prepared
+from railmj.run.simulate import PreparedRun, prepare_run, run_prepared
 
 TARGET = 1.5  # full / bare per step, every case (and profiles / linear)
 TARGET_ISSUE_FOUR_AXLE = 4.0

@@ -31,7 +31,7 @@ def test_simulate_stays_the_function_after_importing_the_old_module_path():
     # in a fresh process: importing the old module path sets the package attribute
     code = (
         "import railmj.simulate, railmj\n"
-        "from railmj.sim.simulate import simulate\n"
+        "from railmj.run.simulate import simulate\n"
         "r = railmj.simulate({'track': {'kind': 'random', 'seed': 1, 'length': 300.0},"
         " 'simulation': {'duration': 1.0, 'settle': 0.5}})\n"
         "s = simulate({'track': {'kind': 'random', 'seed': 1, 'length': 300.0},"

@@ -23,7 +23,7 @@ the config chooses the contact itself:
   several radii, and their change against the default vehicle of the same kind.
 
 The signal processing is :mod:`railmj.assess.acceptance`'s, the runs are
-:func:`railmj.sim.simulate.simulate`'s and their summaries :mod:`railmj.sim.metrics`'s; this
+:func:`railmj.run.simulate.simulate`'s and their summaries :mod:`railmj.sim.metrics`'s; this
 package chooses the cases, runs them and collects every number with its unit, limit
 and verdict (:func:`assess`): :mod:`.settings` (the ``[assess]`` table, the acceptance
 line), :mod:`.plan` (:func:`prepare`), :mod:`.runner` (the runs of one assessment),

@@ -99,7 +99,7 @@ def _execute(cfg: dict, args) -> int:
             summary = frequency_run(rc)
             result = None
         else:
-            from railmj.sim.simulate import simulate
+            from railmj.run.simulate import simulate
 
             result = simulate(rc)
             summary = result.summary()
@@ -490,8 +490,8 @@ def _cmd_sweep(args) -> int:
     from railmj.analysis.frequency import frequency_run
     from railmj.analysis.linear import least_damped, linearise, vehicle_at
     from railmj.core.errors import SimulationError
+    from railmj.run.simulate import simulate
     from railmj.sim.runconfig import resolve_config
-    from railmj.sim.simulate import simulate
 
     speeds = _parse_speeds(args.speeds)  # checked before anything runs
     base = _load_run_config(args)
@@ -573,7 +573,7 @@ def _cmd_export_model(args) -> int:
     """Write the realised MJCF of a run config's vehicle (networks included)."""
     from railmj.core.files import atomic_write
     from railmj.core.paths import output_file
-    from railmj.sim.simulate import prepare_run
+    from railmj.run.simulate import prepare_run
 
     out = output_file(args.out, "--out")
     pr = prepare_run(_load_run_config(args))

@@ -1,6 +1,6 @@
 """Rerun recordings of runs of any vehicle for offline replay (``rerun run.rrd``).
 
-:func:`record_run` turns a :class:`~railmj.sim.simulate.RunResult` into the bodies, track
+:func:`record_run` turns a :class:`~railmj.run.simulate.RunResult` into the bodies, track
 lines and plots of :func:`railmj.io.recording.run_part` and writes them with
 :func:`railmj.io.recording.write_recording` (atomically: temporary file, then rename).
 
@@ -44,7 +44,7 @@ import numpy as np
 
 from railmj.core.errors import ConfigError, ParameterError, check_positive
 from railmj.io.recording import BodyTrace, run_part, write_recording
-from railmj.sim.simulate import RunResult
+from railmj.run.simulate import RunResult
 from railmj.track import Track, make_track
 
 __all__ = ["DEFAULT_EXAGGERATION", "MAX_FRAMES", "UNITS", "record_run"]
@@ -348,7 +348,7 @@ def record_run(
     Parameters
     ----------
     result : RunResult
-        From :func:`railmj.sim.simulate.simulate`; its ``config`` must hold the track the
+        From :func:`railmj.run.simulate.simulate`; its ``config`` must hold the track the
         run used.
     path : str or os.PathLike
         Destination ``.rrd`` file (its directory must exist); written atomically.

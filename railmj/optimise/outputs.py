@@ -268,7 +268,7 @@ def _write_recording(
 ) -> None:
     from railmj.io.recording import convergence_part
     from railmj.io.run_recording import record_run
-    from railmj.sim.simulate import simulate
+    from railmj.run.simulate import simulate
 
     hist = {}
     for st, search in zip(states, job.searches, strict=True):

@@ -112,7 +112,7 @@ def test_kink_example_excites_the_vehicle():
     """The kink of examples/kink.toml (a sum of a curve and a kink) is what shakes the
     carbody in the steady curve: without it the window is nearly quiet."""
     from railmj.core.tables import load_toml
-    from railmj.sim.simulate import simulate
+    from railmj.run.simulate import simulate
 
     cfg = load_toml(ROOT / "examples" / "kink.toml")
     with_kink = simulate(cfg).summary()

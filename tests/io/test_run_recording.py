@@ -13,7 +13,7 @@ from scipy.integrate import quad
 
 from railmj.core.errors import ParameterError
 from railmj.io.run_recording import MAX_FRAMES, record_run
-from railmj.sim.simulate import simulate
+from railmj.run.simulate import simulate
 from railmj.track import make_track
 
 WHEEL_NAMES = ("front_left", "front_right", "rear_left", "rear_right")

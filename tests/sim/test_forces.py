@@ -143,7 +143,7 @@ def test_python_numpy_and_native_paths_give_the_same_bits():
 
 
 def _table(veh, track, dt, duration):
-    """The track table of a run (as railmj.sim.simulate builds it: rearmost wheelset at
+    """The track table of a run (as railmj.run.simulate builds it: rearmost wheelset at
     s = 0, roll reference over the wheelbase)."""
     stations = np.array([b.station for b in veh.bodies.values()])
     names = list(veh.bodies)

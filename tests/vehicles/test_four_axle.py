@@ -19,7 +19,7 @@ from railmj.analysis.frequency import frequency_run, psd_rms
 from railmj.analysis.linear import critical_speed, linearise, vehicle_at
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import NetworkError
-from railmj.sim.simulate import simulate
+from railmj.run.simulate import simulate
 from railmj.track import make_track
 from railmj.vehicles import build_vehicle, load_vehicle_params
 from tests.clihelp import REQUIRED_JSON_KEYS, railmj

@@ -8,7 +8,7 @@ statically.
 import numpy as np
 import pytest
 
-from railmj.sim.simulate import simulate
+from railmj.run.simulate import simulate
 from railmj.track import make_track
 from tests.reference import two_axle as ref
 
@@ -152,7 +152,7 @@ def test_stable_over_speed_range(speed):
     """The automatic time step keeps RK4 stable with margin for the model's fastest
     eigenvalue and passes its step-doubling accuracy check, at 5 and 35 m/s."""
     from railmj.analysis.linear import linearise, vehicle_at
-    from railmj.sim.simulate import STABILITY_LIMIT, TIMESTEP_TOLERANCE
+    from railmj.run.simulate import STABILITY_LIMIT, TIMESTEP_TOLERANCE
 
     cfg = {
         "track": {"kind": "random", "seed": 2, "length": 600.0},
@@ -276,7 +276,7 @@ def test_timestep_check_sees_fourth_order_convergence(monkeypatch):
     forces evaluated at every stage is fourth order, so each halving divides the error
     estimate by about 2^4 = 16 (asymptotically; 8-32 allowed for the pre-asymptotic
     first halving and rounding)."""
-    import railmj.sim.simulate as sim
+    import railmj.run.simulate as sim
 
     monkeypatch.setattr(sim, "TIMESTEP_TOLERANCE", 1e-15)
     cfg = {
