@@ -18,16 +18,21 @@ from railmj.assess.names import (
     ASSESSMENT_ARRAYS,
     ASSESSMENT_CONFIG,
     CURVE_TRANSITION,
+    FAIL,
+    FAILED,
+    INSUFFICIENT,
     KINK,
     LINEAR_STABILITY,
+    PASSED,
     PEAK_COUNTING,
     RIDE,
     STABILITY,
     TRACK_FRIENDLINESS,
+    UNSTABLE,
 )
 from railmj.assess.plan import Plan, prepare
 from railmj.assess.ride import run_ride, speed_list
-from railmj.assess.runner import Runner, check_row
+from railmj.assess.runner import Runner, check_row, verdict
 from railmj.assess.settings import PARTS
 from railmj.core.errors import ConfigError
 
@@ -44,8 +49,10 @@ def assess(
 
     ``quick`` shortens everything (:data:`QUICK`); ``only`` limits the parts
     (:data:`PARTS`). Returns ``(assessment, arrays)``: the JSON-able assessment (every
-    check with value, unit, limit, ratio and verdict, the cases' details, the overall
-    ``status``: "passed", "failed" or "unstable") and the arrays for the figures.
+    check with value, unit, limit, ratio and verdict, and for a statistic the count it
+    rests on; the cases' details; the overall ``status`` (:func:`overall_status`):
+    "passed", "failed", "unstable" or "insufficient data"; ``indicative`` when
+    ``quick``) and the arrays for the figures.
     """
     log = log or (lambda msg: None)
     plan = config if isinstance(config, Plan) else prepare(config, acceptance_line=acceptance_line)
@@ -103,14 +110,15 @@ def assess(
     if "friendliness" in parts:
         log("track friendliness in steady curves")
         out[TRACK_FRIENDLINESS] = run_friendliness(runner)
-    failed = [c for c in runner.checks if c["passed"] is False]
-    status = "unstable" if runner.unstable else ("failed" if failed else "passed")
+    for c in runner.checks:
+        c["verdict"] = verdict(c)
     result = {
         "assessment": "railmj assess",
         "config": plan.source,
         "quick": bool(quick),
+        "indicative": bool(quick),
         "parts": [p for p in PARTS if p in parts],
-        "status": status,
+        "status": overall_status(runner.checks, runner.unstable),
         "unstable": runner.unstable,
         "vehicle": {
             "kind": plan.kind,
@@ -137,6 +145,18 @@ def assess(
     }
     check_outputs_finite(result)
     return result, runner.arrays
+
+
+def overall_status(checks: Sequence[Mapping], unstable: Sequence) -> str:
+    """An assessment's status from its checks' verdicts: :data:`UNSTABLE` if the design
+    is (``unstable``: the reasons), else :data:`FAILED` if a check failed, else
+    :data:`INSUFFICIENT` if a check rests on too few data, else :data:`PASSED`."""
+    verdicts = {verdict(c) for c in checks}
+    if unstable:
+        return UNSTABLE
+    if FAIL in verdicts or UNSTABLE in verdicts:
+        return FAILED
+    return INSUFFICIENT if INSUFFICIENT in verdicts else PASSED
 
 
 INPUT_KEYS = ("config", "vehicle", "ride_track", "checks")

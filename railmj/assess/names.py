@@ -36,6 +36,13 @@ __all__ = [
     "ASSESSMENT_ARRAYS",
     "ASSESSMENT_CONFIG",
     "ASSESS_FILES",
+    "FAIL",
+    "FAILED",
+    "INFO",
+    "INSUFFICIENT",
+    "PASS",
+    "PASSED",
+    "UNSTABLE",
     "FRIENDLINESS_RADIUS",
     "PEAK_LEVELS",
     "RIDE_ARRAYS",
@@ -67,6 +74,24 @@ ASSESSMENT_CONFIG = "assessment_config.toml"
 """The run config as assessed, the contact decided."""
 #: the files of an assessment's output folder
 ASSESS_FILES = (ASSESSMENT, ASSESSMENT_ARRAYS, ASSESSMENT_CONFIG)
+
+# -- verdicts (a check's ``verdict``) and the assessment's ``status``
+PASS = "pass"
+"""A check whose value lies within its limit, on enough data."""
+FAIL = "fail"
+"""A check whose value misses its limit (on enough data, or on any amount of data when
+more data could only make it worse: a maximum over windows)."""
+INFO = "info"
+"""A row without a limit: informative, no verdict."""
+UNSTABLE = "unstable"
+"""A check (or an assessment) without a number: the design is unstable or a run stopped."""
+INSUFFICIENT = "insufficient data"
+"""A check (or an assessment) whose statistic rests on fewer peaks or windows than its
+minimum (``assess.peak_counting.min_peaks``, ``assess.stability.min_windows``)."""
+PASSED = "passed"
+"""The assessment's status when every check with a limit passed on enough data."""
+FAILED = "failed"
+"""The assessment's status when a check failed."""
 
 # -- the parts of assessment.json
 LINEAR_STABILITY = "linear_stability"

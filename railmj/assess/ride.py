@@ -111,7 +111,8 @@ def run_ride(runner: Runner, speeds: Sequence[float], pk_speed: float, vmax: flo
             row["linear_note"] = str(exc)
         m = r.mask()
         fs = 1.0 / r.timestep
-        T = float(np.count_nonzero(m)) / fs
+        row["samples"] = int(np.count_nonzero(m))
+        T = row["samples"] / fs
         seg = min(runner.opt["psd_segment"], T / 4.0)
         key = speed_key(V)
         for p in points:
@@ -150,6 +151,7 @@ def run_ride(runner: Runner, speeds: Sequence[float], pk_speed: float, vmax: flo
         "units": {
             "speed": "m/s",
             "distance": "m",
+            "samples": "samples of the assessed window",
             RMS_LATERAL_ACCEL: "m/s^2 (mean over the ride points)",
             RMS_LATERAL_ACCEL_WD: "m/s^2 (EN 12299 Wd)",
             RMS_VERTICAL_ACCEL: "m/s^2",
@@ -169,6 +171,8 @@ def run_ride(runner: Runner, speeds: Sequence[float], pk_speed: float, vmax: flo
                     w[RMS_LATERAL_ACCEL_WD],
                     "m/s^2",
                     where=f"{w['speed']:g} m/s",
+                    count=w["samples"],
+                    count_of="samples",
                 )
             )
             w = max(ok, key=lambda r: r[RMS_VERTICAL_ACCEL_WB])
@@ -179,6 +183,8 @@ def run_ride(runner: Runner, speeds: Sequence[float], pk_speed: float, vmax: flo
                     w[RMS_VERTICAL_ACCEL_WB],
                     "m/s^2",
                     where=f"{w['speed']:g} m/s",
+                    count=w["samples"],
+                    count_of="samples",
                 )
             )
         bad = [r for r in rows if r["status"] != "ok"]
@@ -212,6 +218,7 @@ def run_peaks(runner: Runner, r, m, fs: float, V: float) -> dict:
         "lowpass_hz": pk["lowpass"],
         "line": pk["line"],
         "line_source": pk["line_source"],
+        "min_peaks": pk["min_peaks"],
         "points": {},
     }
     runner.arrays[PEAK_LEVELS] = np.asarray(pk["levels"], dtype=float)
@@ -225,7 +232,9 @@ def run_peaks(runner: Runner, r, m, fs: float, V: float) -> dict:
             "largest_peak_g": float(np.max(d["peaks_g"])),
             "line": d["line"],
             "passed": d["passed"],
+            "sufficient": d["n_peaks"] >= pk["min_peaks"],
         }
+        counted = {"count": d["n_peaks"], "count_of": "peaks"}
         if d["line"] is None:
             runner.checks.append(
                 check_row(
@@ -234,18 +243,22 @@ def run_peaks(runner: Runner, r, m, fs: float, V: float) -> dict:
                     float(np.max(d["peaks_g"])),
                     "g",
                     where=f"{V:g} m/s, {d['n_peaks']} peaks; no acceptance line given",
+                    **counted,
                 )
             )
             continue
         worst = max(d["line"], key=lambda row: row["percent"] / max(row["max_percent"], 1e-12))
-        row = check_row(
-            "peaks",
-            f"peak counting {p}: peaks above {worst['level_g']:g} g",
-            worst["percent"],
-            "%",
-            worst["max_percent"],
-            where=f"{V:g} m/s, {d['n_peaks']} peaks (worst level of the line)",
+        runner.checks.append(
+            check_row(
+                "peaks",
+                f"peak counting {p}: peaks above {worst['level_g']:g} g",
+                worst["percent"],
+                "%",
+                worst["max_percent"],
+                where=f"{V:g} m/s, {d['n_peaks']} peaks (worst level of the line)",
+                passed=bool(d["passed"]),  # every level of the line, not only the worst
+                min_count=pk["min_peaks"],
+                **counted,
+            )
         )
-        row["passed"] = bool(d["passed"])
-        runner.checks.append(row)
     return out

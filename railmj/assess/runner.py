@@ -11,7 +11,15 @@ from typing import Any
 
 import numpy as np
 
-from railmj.assess.names import STABILITY_SWEEP_SPEED, STABILITY_SWEEP_ZETA
+from railmj.assess.names import (
+    FAIL,
+    INFO,
+    INSUFFICIENT,
+    PASS,
+    STABILITY_SWEEP_SPEED,
+    STABILITY_SWEEP_ZETA,
+    UNSTABLE,
+)
 from railmj.assess.plan import Plan
 from railmj.assess.settings import FULL, QUICK
 from railmj.core.errors import SimulationError
@@ -28,12 +36,23 @@ def check_row(
     where: str | None = None,
     status: str = "ok",
     reason: str | None = None,
+    count: int | None = None,
+    count_of: str | None = None,
+    min_count: int | None = None,
+    fail_is_final: bool = False,
     **extra,
 ) -> dict:
     """One row of the checks table. ``bound`` "max": passes when value <= limit (ratio
     value/limit); "min": passes when value >= limit (ratio limit/value). Without a
     limit the row is informative (passed None); without a value (an unstable design,
-    a stopped run) it fails and says why."""
+    a stopped run) it fails and says why. ``extra`` is stored in the row (a ``passed``
+    in it replaces the one the bound gives).
+
+    A statistic says what it rests on: ``count`` ``count_of`` ("peaks", "windows",
+    "samples"). Below ``min_count`` its verdict is :data:`INSUFFICIENT` (passed None,
+    ``indication`` the verdict its few data give), except a failure that more data
+    could not undo (``fail_is_final``: a maximum over windows only grows with more
+    windows), which stays a failure."""
     row: dict[str, Any] = {"group": group, "name": name, "value": value, "unit": unit}
     row["limit"] = limit
     row["bound"] = bound if limit is not None else None
@@ -51,7 +70,33 @@ def check_row(
     if reason is not None:
         row["reason"] = reason
     row.update(extra)
+    if count is not None:
+        row.update(count=int(count), count_of=count_of, min_count=min_count)
+    if count is not None and min_count is not None and status == "ok":
+        row["sufficient"] = bool(count >= min_count)
+        final = fail_is_final and row["passed"] is False
+        if not row["sufficient"] and row["passed"] is not None and not final:
+            row["indication"] = PASS if row["passed"] else FAIL
+            row["passed"] = None
     return row
+
+
+def verdict(row: Mapping) -> str:
+    """The verdict of a row of the checks table: :data:`UNSTABLE`, :data:`INSUFFICIENT`,
+    :data:`INFO`, :data:`PASS` or :data:`FAIL`."""
+    if row.get("status") == "unstable":
+        return UNSTABLE
+    if row.get("passed") is None:
+        return INSUFFICIENT if row.get("sufficient") is False else INFO
+    return PASS if row["passed"] else FAIL
+
+
+def rests_on(row: Mapping) -> str:
+    """What a row's statistic rests on, for a table: ``"29 peaks (min 100)"``, or ""."""
+    if row.get("count") is None:
+        return ""
+    text = f"{row['count']} {row['count_of']}"
+    return text + (f" (min {row['min_count']})" if row.get("min_count") is not None else "")
 
 
 class Runner:

@@ -29,6 +29,14 @@ SPECTROGRAM_SPEEDS = (33.5, 40.0)
 #: would compare rounding noise)
 LEAD_IN = 2.0
 
+#: the fewest peaks a peak-counting verdict rests on (``assess.peak_counting.min_peaks``):
+#: at 100 one peak moves a percentage by 1 point, a twentieth of a 20 % limit, and the
+#: binomial spread of a 20 % share is 4 points (docs/acceptance.md, "How much data")
+MIN_PEAKS = 100
+#: the fewest 100 m windows (every 10 m) a stability verdict rests on
+#: (``assess.stability.min_windows``): 41 windows span 500 m, five independent windows
+MIN_WINDOWS = 41
+
 #: the quick variant (``--quick``): what is shortened, and to what
 QUICK = {
     "distance": 200.0,  # m of track assessed per ride run (full: assess.distance)
@@ -54,7 +62,7 @@ FULL = {
 
 
 def _schema() -> dict:
-    from railmj.core.schema import Choice, Num, NumList
+    from railmj.core.schema import Choice, Int, Num, NumList
 
     speed = Num("m/s", lo=0.5, hi=200.0)
     radius = Num("m", lo=50.0, hi=1e5)
@@ -74,6 +82,7 @@ def _schema() -> dict:
             "hysteresis": Num("g", default=0.005, lo=0.0, hi=0.5),
             "lowpass": Num("Hz", default=10.0, lo=0.0, hi=200.0),
             "speed": Num("m/s", default="auto", auto=True, lo=0.5, hi=200.0),
+            "min_peaks": Int(default=MIN_PEAKS, lo=1, hi=10**7, unit="peaks"),
         },
         "curve": {
             "radius": Num("m", default=200.0, lo=50.0, hi=1e5),
@@ -95,6 +104,7 @@ def _schema() -> dict:
         "stability": {
             "half_width": Num("Hz", default=2.0, lo=0.1, hi=10.0),
             "critical_speed_max": Num("m/s", default="auto", auto=True, lo=1.0, hi=500.0),
+            "min_windows": Int(default=MIN_WINDOWS, lo=1, hi=10**6, unit="windows"),
         },
         "friendliness": {
             "radii": NumList(radius, default=[300.0, 600.0, 1000.0, 2000.0], min_length=1),

@@ -57,13 +57,21 @@ def run_stability(runner: Runner, r, m, V: float) -> dict:
     hw = min(float(st["half_width"]), 0.8 * f0)
     out = {
         "speed": V,
+        "min_windows": st["min_windows"],
         "f0": f0,
         "f0_source": f0_source,
         "f0_psd_peak": f_psd,
         "hunting_mode": mode,
         "half_width": hw,
         "wheelsets": {},
-        "units": {"f0": "Hz", "half_width": "Hz", "max": "N", "limit": "N", "s": "m"},
+        "units": {
+            "f0": "Hz",
+            "half_width": "Hz",
+            "max": "N",
+            "limit": "N",
+            "s": "m",
+            "windows": "100 m windows every 10 m",
+        },
     }
     for ws in plan.wheelsets:
         name = ws["name"]
@@ -75,7 +83,8 @@ def run_stability(runner: Runner, r, m, V: float) -> dict:
         runner.arrays[s_name] = f32(res["s"])
         runner.arrays[rms_name] = f32(res["values"])
         out["wheelsets"][name] = {
-            k: res[k] for k in ("max", "s_at_max", "limit", "ratio", "passed")
+            **{k: res[k] for k in ("max", "s_at_max", "limit", "ratio", "passed")},
+            "windows": int(res["s"].size),
         }
         runner.checks.append(
             check_row(
@@ -85,6 +94,10 @@ def run_stability(runner: Runner, r, m, V: float) -> dict:
                 "N",
                 res["limit"],
                 where=f"{V:g} m/s, s = {res['s_at_max']:.0f} m, f0 = {f0:.2f} Hz",
+                count=res["s"].size,
+                count_of="windows",
+                min_count=st["min_windows"],
+                fail_is_final=True,  # more track can only raise the largest window's RMS
             )
         )
     return out

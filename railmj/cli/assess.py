@@ -3,7 +3,8 @@
 ``railmj assess CONFIG [--out DIR] [--quick] [--acceptance-line FILE.csv] [--only PARTS]``
 runs a design through the acceptance checks (:mod:`railmj.assess`); exit 0 when every
 check with a limit passes, 1 when one fails or the design is unstable, 2 for bad input
-(refused before anything runs).
+(refused before anything runs), 3 (:data:`EXIT_INSUFFICIENT_DATA`) when none fails but
+one rests on fewer peaks or windows than its minimum.
 
 ``railmj report DIR [--out FILE.html]`` turns a study's or an assessment's output folder
 into one self-contained HTML page (:mod:`railmj.io.report`).
@@ -29,16 +30,32 @@ def _fmt(v, unit: str = "") -> str:
     return f"{s} {unit}".strip()
 
 
+#: the exit code of an assessment whose checks passed but one rests on too few data
+EXIT_INSUFFICIENT_DATA = 3
+
+
+def exit_code(status: str) -> int:
+    """The exit code of an assessment's ``status``: 0 passed, 3 insufficient data (no
+    check failed, but one rests on fewer peaks or windows than its minimum), 1 failed
+    or unstable."""
+    from railmj.assess.names import INSUFFICIENT, PASSED
+
+    return {PASSED: 0, INSUFFICIENT: EXIT_INSUFFICIENT_DATA}.get(status, 1)
+
+
 def _verdict(c: dict) -> str:
-    if c["status"] == "unstable":
-        return "UNSTABLE"
-    if c["passed"] is None:
-        return "info"
-    return "pass" if c["passed"] else "FAIL"
+    from railmj.assess.names import FAIL, UNSTABLE
+    from railmj.assess.runner import verdict
+
+    v = verdict(c)
+    return {FAIL: "FAIL", UNSTABLE: "UNSTABLE"}.get(v, v)
 
 
 def print_assessment(result: dict, out=sys.stdout) -> None:
     """The checks table of an assessment, and its verdict."""
+    from railmj.assess.names import INSUFFICIENT, UNSTABLE
+    from railmj.assess.runner import rests_on
+
     veh = result["vehicle"]
     ct = result["contact"]
     law = ct.get("law")
@@ -56,8 +73,16 @@ def print_assessment(result: dict, out=sys.stdout) -> None:
         f"{ct['nadal_limit']:.3f}",
         file=out,
     )
+    if result.get("indicative"):
+        print(
+            "  --quick: shortened runs, every verdict below is INDICATIVE (the full "
+            "assessment decides)",
+            file=out,
+        )
     print(
-        f"  {'group':<12} {'check':<46} {'value':>14} {'limit':>14} {'ratio':>7}  verdict", file=out
+        f"  {'group':<12} {'check':<46} {'value':>14} {'limit':>14} {'ratio':>7}  "
+        f"{'rests on':<22} verdict",
+        file=out,
     )
     for c in result["checks"]:
         if c["status"] == "unstable":
@@ -73,22 +98,33 @@ def print_assessment(result: dict, out=sys.stdout) -> None:
         )
         ratio = "-" if c["ratio"] is None else f"{c['ratio']:.3f}"
         note = ""
+        if c.get("indication"):
+            note = f"  ({c['count']} {c['count_of']} indicate {c['indication']})"
         if c.get("change_percent") is not None:
             note = f"  (default vehicle {_fmt(c['default'])}, {c['change_percent']:+.1f} %)"
         print(
             f"  {c['group']:<12} {c['name'][:46]:<46} {value:>14} {limit:>14} {ratio:>7}  "
-            f"{_verdict(c)}{note}",
+            f"{rests_on(c) or '-':<22} {_verdict(c)}{note}",
             file=out,
         )
     status = result["status"]
-    if status == "unstable":
+    tag = " (indicative: --quick)" if result.get("indicative") else ""
+    if status == UNSTABLE:
         print("  design UNSTABLE:", file=out)
         for u in result["unstable"]:
             print(f"    {u['what']}: {u['reason']}", file=out)
+    elif status == INSUFFICIENT:
+        few = [c for c in result["checks"] if _verdict(c) == INSUFFICIENT]
+        print(
+            f"  assessment: INSUFFICIENT DATA{tag}: no check failed, but {len(few)} "
+            "check(s) rest on fewer peaks or windows than their minimum (more track "
+            "gives more: assess.distance, without --quick)",
+            file=out,
+        )
     else:
         n_fail = sum(1 for c in result["checks"] if c["passed"] is False)
         word = "passed" if status == "passed" else f"FAILED ({n_fail} check(s))"
-        print(f"  assessment {word}", file=out)
+        print(f"  assessment {word}{tag}", file=out)
     print(f"  ({result['wall_time']:.1f} s)", file=out)
 
 
@@ -136,7 +172,7 @@ def _cmd_assess(args) -> int:
         print_assessment(result)
         for k, v in written.items():
             print(f"  wrote {k}: {v}")
-    return 0 if result["status"] == "passed" else 1
+    return exit_code(result["status"])
 
 
 def _cmd_report(args) -> int:
@@ -163,7 +199,9 @@ def register(sub) -> None:
     a.add_argument(
         "--out", metavar="DIR", help="write assessment.json, assessment.npz and the config"
     )
-    a.add_argument("--quick", action="store_true", help="fewer speeds, shorter runs")
+    a.add_argument(
+        "--quick", action="store_true", help="fewer speeds, shorter runs: indicative verdicts"
+    )
     a.add_argument(
         "--acceptance-line",
         metavar="FILE.csv",

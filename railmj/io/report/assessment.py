@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from railmj.assess.names import ASSESSMENT_ARRAYS
+from railmj.assess.names import ASSESSMENT_ARRAYS, FAILED, INSUFFICIENT, PASSED, UNSTABLE
+from railmj.assess.runner import rests_on, verdict
 from railmj.core.errors import ConfigError
 from railmj.io.report.page import Page, esc, num, plain, records_table, verdict_html
 from railmj.io.report.sections import (
@@ -37,13 +38,20 @@ def assessment_page(folder: Path, a: Mapping, Figure) -> Page:
     page = Page(f"railmj assessment: {veh.get('kind', '')} vehicle")
     status = a.get("status", "")
     words = {
-        "passed": "Every check with a limit passed.",
-        "failed": "At least one check failed.",
-        "unstable": "The design is UNSTABLE: the checks below that need a stable run give "
+        PASSED: "Every check with a limit passed.",
+        FAILED: "At least one check failed.",
+        UNSTABLE: "The design is UNSTABLE: the checks below that need a stable run give "
         "no numbers.",
+        INSUFFICIENT: "INSUFFICIENT DATA: no check failed, but at least one rests on fewer "
+        "peaks or windows than its minimum (column “rests on”); more track gives more.",
     }
     banner = words.get(status, esc(status))
-    if status == "unstable":
+    if a.get("indicative"):
+        banner += (
+            " These verdicts are INDICATIVE: a quick assessment (--quick) shortens every "
+            "run; the full assessment decides."
+        )
+    if status == UNSTABLE:
         banner += (
             "<ul>"
             + "".join(
@@ -52,7 +60,8 @@ def assessment_page(folder: Path, a: Mapping, Figure) -> Page:
             )
             + "</ul>"
         )
-    page.raw(f'<div class="banner {esc(status)}">{banner}</div>')
+    style = ' style="background:#fff4d6"' if status == INSUFFICIENT else ""
+    page.raw(f'<div class="banner {esc(status)}"{style}>{banner}</div>')
     fl = ct.get("flange_angle", {})
     contact = f"{esc(ct.get('kind'))} contact"
     if ct.get("kind") == "profiles":
@@ -79,6 +88,8 @@ def assessment_page(folder: Path, a: Mapping, Figure) -> Page:
         if c.get("limit") is not None:
             limit = ("≥ " if c.get("bound") == "min" else "≤ ") + num(c["limit"], c.get("unit", ""))
         note = c.get("reason") or c.get("where") or ""
+        if c.get("indication"):
+            note += f"; its {c['count']} {c['count_of']} indicate {c['indication']}"
         if c.get("change_percent") is not None:
             note += (
                 f"; default vehicle {plain(c.get('default'))}, change {c['change_percent']:+.1f} %"
@@ -90,11 +101,14 @@ def assessment_page(folder: Path, a: Mapping, Figure) -> Page:
                 value,
                 limit,
                 num(c.get("ratio")),
-                verdict_html(c),
+                esc(rests_on(c)) or "–",
+                _verdict_cell(c),
                 esc(note),
             ]
         )
-    page.table(["part", "check", "value", "limit", "ratio", "verdict", "where / why"], rows)
+    page.table(
+        ["part", "check", "value", "limit", "ratio", "rests on", "verdict", "where / why"], rows
+    )
     ride_section(page, a, arrays, Figure)
     peaks_section(page, a, arrays, Figure)
     curve_section(page, a, arrays, Figure)
@@ -108,3 +122,9 @@ def assessment_page(folder: Path, a: Mapping, Figure) -> Page:
         page.h("Runs")
         page.raw('<div class="scroll">' + records_table(a["runs"]) + "</div>")
     return page
+
+
+def _verdict_cell(c: Mapping) -> str:
+    if verdict(c) == INSUFFICIENT:
+        return '<span class="info"><b>insufficient data</b></span>'
+    return verdict_html(c)

@@ -189,6 +189,11 @@ def peaks_section(page: Page, a: Mapping, z: Mapping, Figure) -> None:
             drawn = True
         if d.get("line"):
             page.raw(f"<h3>{esc(p)}</h3>")
+            if d.get("sufficient") is False:
+                page.p(
+                    f"{d['n_peaks']} peaks, fewer than the minimum {pk.get('min_peaks')}: "
+                    "the verdicts below are indicative, the check's is insufficient data."
+                )
             page.table(
                 ["level", "allowed above it", "found above it", "verdict"],
                 [

@@ -1,0 +1,70 @@
+"""railmj.assess.settings: the [assess] table and the acceptance line, refused before
+anything runs when wrong (exit 2, the field, the value and the unit named)."""
+
+from __future__ import annotations
+
+import pytest
+
+from railmj.assess.settings import MIN_PEAKS, MIN_WINDOWS, merge_settings
+from tests.assess.quick import EXAMPLE
+from tests.clihelp import railmj
+
+
+def test_non_monotonic_acceptance_line_is_refused_before_anything_runs(tmp_path):
+    bad = tmp_path / "line.csv"
+    bad.write_text("level_g,max_percent\n0.03,20\n0.05,25\n")
+    r = railmj("assess", EXAMPLE, "--acceptance-line", bad, "--out", tmp_path / "o")
+    assert r.returncode == 2
+    assert "must not increase with level" in r.stderr and "line 3" in r.stderr, r.stderr
+    assert "0.05 g, 25 %" in r.stderr
+    assert not (tmp_path / "o").exists()
+    bad.write_text("0.05,5\n0.03,20\n")
+    r = railmj("assess", EXAMPLE, "--acceptance-line", bad)
+    assert r.returncode == 2 and "strictly increasing" in r.stderr and "line 2" in r.stderr
+    r = railmj("assess", EXAMPLE, "--set", "assess.peak_counting.line=[[0.05, 5], [0.03, 20]]")
+    assert r.returncode == 2
+    assert "assess.peak_counting.line" in r.stderr and "strictly increasing" in r.stderr
+    bad.write_text("0.03;20\n")
+    r = railmj("assess", EXAMPLE, "--acceptance-line", bad)
+    assert r.returncode == 2 and "line 1" in r.stderr and "level_g,max_percent" in r.stderr
+
+
+@pytest.mark.parametrize(
+    "setting, words",
+    [
+        ("vehicle.contact.profiles.wheel=no_such_wheel.prw", ["vehicle.contact.profiles.wheel"]),
+        ("vehicle.name=five-axle", ["five-axle"]),
+        ("assess.distance=-5", ["assess.distance", "m"]),
+        ("assess.kink.start=100", ["assess.kink.start", "m"]),
+        ("assess.friendliness.radii=[300.0]", ["assess.friendliness", "same length"]),
+        (
+            "assess.peak_counting.min_peaks=0",
+            ["assess.peak_counting.min_peaks", "[peaks]", "got 0"],
+        ),
+        (
+            "assess.stability.min_windows=2.5",
+            ["assess.stability.min_windows", "integer", "[windows]", "got 2.5"],
+        ),
+    ],
+)
+def test_bad_input_is_a_clear_error_exit_2(setting, words, tmp_path):
+    r = railmj("assess", EXAMPLE, "--quick", "--set", setting, "--out", tmp_path / "o")
+    assert r.returncode == 2, r.stdout + r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_minimum_counts_are_settings_with_documented_defaults():
+    """100 peaks and 41 windows (docs/acceptance.md, "How much data a verdict rests on"),
+    and a config's own values are taken."""
+    s = merge_settings({}, None, None)
+    assert s["peak_counting"]["min_peaks"] == MIN_PEAKS == 100
+    assert s["stability"]["min_windows"] == MIN_WINDOWS == 41
+    raw = {"assess": {"peak_counting": {"min_peaks": 300}, "stability": {"min_windows": 91}}}
+    s = merge_settings(raw, None, None)
+    assert (s["peak_counting"]["min_peaks"], s["stability"]["min_windows"]) == (300, 91)
+    doc = (EXAMPLE.parents[1] / "docs" / "acceptance.md").read_text()
+    assert f"| `assess.peak_counting.min_peaks` | {MIN_PEAKS} |" in doc
+    assert f"| `assess.stability.min_windows` | {MIN_WINDOWS} |" in doc
