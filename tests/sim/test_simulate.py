@@ -1,13 +1,23 @@
-"""Time-domain runs (railmj.sim.simulate) checked by symmetry: the vehicles are symmetric
-about their centre plane, so a right-hand curve must give the mirror image of the same
-left-hand curve: every lateral signal negated, every vertical one and Tγ the same.
-Mirroring changes no arithmetic but signs, so the tolerance is rounding (1e-9 of the
-signal's own scale, far below the 58 kN error of a cant of the wrong sign)."""
+"""Time-domain runs (railmj.sim.simulate).
+
+Checked by symmetry: the vehicles are symmetric about their centre plane, so a
+right-hand curve must give the mirror image of the same left-hand curve: every lateral
+signal negated, every vertical one and Tγ the same. Mirroring changes no arithmetic but
+signs, so the tolerance is rounding (1e-9 of the signal's own scale, far below the 58 kN
+error of a cant of the wrong sign).
+
+And bit for bit (fixed seeds): the fast force paths a run can take (plain floats, the C
+callback) against the NumPy reference path, stepping in chunks against one rollout, and
+runs on threads against the same runs one after the other.
+"""
+
+import json
 
 import numpy as np
 import pytest
 
 from railmj.sim.simulate import simulate
+from tests.sim.suspensions import LY6
 
 CANT = 0.10471975511965977  # rad (pi/30)
 
@@ -39,3 +49,129 @@ def test_a_right_hand_curve_is_the_mirror_image_of_the_left_hand_one(name):
     tg_l, tg_r = left.summary()["tgamma_mean"], right.summary()["tgamma_mean"]
     assert tg_l > 0
     np.testing.assert_allclose(tg_r, tg_l, rtol=1e-9, err_msg="tgamma_mean")
+
+
+#: the fast force paths compared with the NumPy reference (the C one where it is built)
+FAST_PATHS = ["python", pytest.param("native", marks=pytest.mark.native)]
+
+#: what CI runs again without the C extension (pyproject.toml: marker python_path)
+PYTHON_PATH = pytest.mark.python_path
+
+_NUMPY_RUNS: dict = {}
+
+
+def _numpy_run(cfg):
+    """The NumPy reference run of ``cfg``, once per config for the paths compared."""
+    key = json.dumps(cfg, sort_keys=True)
+    if key not in _NUMPY_RUNS:
+        _NUMPY_RUNS[key] = simulate(cfg, force="numpy")
+    return _NUMPY_RUNS[key]
+
+
+_RANDOM = {"kind": "random", "seed": 4, "length": 400.0}
+_CURVE = {"kind": "curve", "radius": 400.0, "cant": 0.05, "speed": 25.0,
+          "times": [0.5, 0.5, 1, 0.5]}  # fmt: skip
+_LY1 = {"layout": "Ly1", "Ky": 2.555e5, "c": 1.51e4}
+
+
+@pytest.mark.parametrize(
+    "track,lateral",
+    [
+        pytest.param(_RANDOM, _LY1, marks=PYTHON_PATH),
+        (_RANDOM, LY6),
+        (_CURVE, _LY1),
+        pytest.param(_CURVE, LY6, marks=PYTHON_PATH),
+    ],
+)
+@pytest.mark.parametrize("path", FAST_PATHS)
+def test_plain_float_callback_equals_numpy_path(track, lateral, path):
+    cfg = {
+        "track": track,
+        "simulation": {"speed": 25.0, "duration": 3.0, "settle": 0.5},
+        "vehicle": {"suspension": {"lateral": lateral}},
+    }
+    ref = _numpy_run(cfg)
+    fast = simulate(cfg, force=path)
+    assert fast.force_path == path
+    assert set(fast.signals) == set(ref.signals)
+    for name in fast.signals:
+        np.testing.assert_array_equal(
+            fast.signals[name], ref.signals[name], err_msg=f"{path}: {name}"
+        )
+
+
+@pytest.mark.parametrize(
+    "track",
+    [
+        pytest.param({"kind": "erri-low", "seed": 2, "length": 300.0}, marks=PYTHON_PATH),
+        {
+            "kind": "curve",
+            "radius": 500.0,
+            "cant": 0.06,
+            "speed": 30.0,
+            "times": [0.3, 0.5, 1, 0.5],
+        },
+    ],
+)
+@pytest.mark.parametrize("path", FAST_PATHS)
+def test_four_axle_force_paths_are_identical(track, path):
+    """The C callback, the plain-float and the NumPy paths give the same bits on the
+    four-axle vehicle (all four track components, a curve transition)."""
+    cfg = {
+        "vehicle": {"name": "four-axle"},
+        "track": track,
+        "simulation": {"speed": 30.0, "duration": 1.5, "settle": 0.2},
+    }
+    run = simulate(cfg, force=path)
+    assert run.force_path == path
+    for name, ref in _numpy_run(cfg).signals.items():
+        np.testing.assert_array_equal(run.signals[name], ref, err_msg=f"{path}: {name}")
+
+
+def test_chunked_stepping_equals_one_rollout(monkeypatch):
+    """Stepping in chunks (warm start carried over) equals one long rollout, bit for bit,
+    with flywheel inerters (equality constraints) in the model."""
+    import railmj.sim.simulate as sim
+
+    cfg = {
+        "vehicle": {"suspension": {"lateral": dict(LY6)}},
+        "track": {"kind": "random", "seed": 4, "length": 200.0},
+        "simulation": {"speed": 25.0, "duration": 2.0, "settle": 0.5},
+    }  # fmt: skip
+    whole = simulate(cfg)
+    monkeypatch.setattr(sim, "CHUNK_STEPS", 97)
+    chunked = simulate(cfg)
+    for name, ref in whole.signals.items():
+        np.testing.assert_array_equal(chunked.signals[name], ref, err_msg=name)
+
+
+@pytest.mark.native
+def test_runs_on_threads_equal_runs_one_after_the_other():
+    """simulate_many on threads (each thread builds, checks the time step of and steps
+    its run; the native runs share the C callback's installation) gives every run's
+    signals to the last bit, keeps a bad config's error in its place, and runs a
+    Python-path config (linear contact with a flange spring) among them without mixing
+    the callbacks."""
+    from railmj.core.errors import RailmjError
+    from railmj.sim.simulate import simulate_many
+
+    base = {
+        "track": {"kind": "random", "seed": 2, "length": 200.0},
+        "simulation": {"speed": 30.0, "duration": 1.5, "settle": 0.5},
+    }
+    lats = [{"layout": "Ly1", "Ky": 2.555e5, "c": c} for c in (8e3, 1.2e4, 1.6e4)]
+    lats.append(dict(LY6))
+    configs = [{**base, "vehicle": {"suspension": {"lateral": lat}}} for lat in lats]
+    configs.insert(2, {**base, "vehicle": {"suspension": {"lateral": {"layout": "Ly1", "c": -1}}}})
+    configs.append({**base, "vehicle": {"contact": {"flange_stiffness": 1e7}}})  # Python path
+    serial = simulate_many(configs, threads=1)
+    threaded = simulate_many(configs, threads=3)
+    assert isinstance(serial[2], RailmjError) and isinstance(threaded[2], RailmjError)
+    assert str(serial[2]) == str(threaded[2])
+    assert serial[-1].force_path == threaded[-1].force_path == "numpy"
+    for a, b in zip(serial, threaded, strict=True):
+        if isinstance(a, RailmjError):
+            continue
+        assert a.timestep == b.timestep
+        for name in ("a_y@cog", "y1", "psi2"):
+            np.testing.assert_array_equal(a.signal(name), b.signal(name), err_msg=name)
