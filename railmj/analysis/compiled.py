@@ -72,7 +72,7 @@ def vehicle_at(
     contact values is updated in place — element values through the compiled model's
     fields, speed and contact through the contact models — instead of being rebuilt:
     what an optimiser evaluating many candidates of one layout wants.
-    ``tests/test_fast_paths`` checks that a reused vehicle linearises exactly as a fresh
+    ``tests/analysis/test_compiled.py`` checks that a reused vehicle linearises exactly as a fresh
     build.
     """
     if not reuse:

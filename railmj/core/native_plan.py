@@ -7,7 +7,7 @@ layout id), the columns of the per-wheelset tables of
 fields, and the iteration counts both paths run. :func:`header` renders them as the C
 header ``railmj/sim/_native_plan.h``, which ``setup.py`` writes before it compiles the
 extension (the committed copy is checked against this table by
-``tests/sim/test_fast_paths.py``); :data:`LAYOUT`, a checksum of the rendered layout, is
+``tests/core/test_native_plan.py``); :data:`LAYOUT`, a checksum of the rendered layout, is
 the plan's first word, and the C code refuses a plan of another layout.
 
 This module imports nothing from railmj, NumPy or MuJoCo: ``setup.py`` runs it on its own.
