@@ -3,7 +3,8 @@
 Exit codes (docs/robustness.md): 0 success; 1 a run diverged or went non-finite (the
 message names the time and the coordinate), a check failed, or an internal error (one
 line naming where); 2 bad input, refused before anything ran (the message names the
-field, the value received, what was expected and the unit); 130 interrupted.
+field, the value received, what was expected and the unit); 3 ``railmj assess``: no
+check failed but one rests on too few data (insufficient data); 130 interrupted.
 """
 
 from __future__ import annotations
