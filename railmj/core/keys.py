@@ -183,3 +183,55 @@ MANIFEST = ".railmj-outputs.json"
 RUN_FILES = (SUMMARY, TIMESERIES, CONFIG)
 #: the files of an optimisation job's output folder (``railmj optimise --out``)
 OPTIMISE_FILES = (SUMMARY, HISTORY, SEARCHES, JOB, CHECKPOINT, RECORDING, BEST_GLOB)
+
+# -- the ride over the track's statistics and each track component's share (run
+# summary of a frequency-domain run; the optimiser's ride results)
+RIDE_MEASURE = "ride_measure"
+"""Which ride measure a ride value is: ``realisation``, ``psd`` or ``ensemble``
+(``[ride].measure`` of the run config)."""
+RIDE_SHARES = "ride_shares"
+"""Each track component's share of the mean square lateral acceleration over the ride
+points, on the run's realisation and window (exact: the linear vehicle's responses to
+the components add): ``{component: share, "cross_terms": {"a+b": share}}``; shares and
+cross terms add to 1."""
+RIDE_SHARES_PSD = "ride_shares_psd"
+"""Each track component's share of the expected mean square over the track's PSDs
+(its integral over the total); the components' cross-spectra are zero, so they add
+to 1."""
+RIDE_ENSEMBLE = "ride_ensemble"
+"""The ride measure (``rms_lateral_accel``) over an ensemble of the track's
+realisations: the ``ENSEMBLE_*`` keys below."""
+SHARE_CROSS = "cross_terms"
+"""In ``ride_shares``: twice the mean product of two components' responses, as a share."""
+ENSEMBLE_SEEDS = "seeds"
+"""The ensemble's track seeds."""
+ENSEMBLE_VALUES = "values"
+"""The ride measure of each member, in the order of the seeds [m/s^2]."""
+ENSEMBLE_MEAN = "mean"
+"""The members' mean [m/s^2]."""
+ENSEMBLE_STD = "std"
+"""The members' sample standard deviation (0 for one member) [m/s^2]."""
+ENSEMBLE_MIN = "min"
+"""The least member [m/s^2]."""
+ENSEMBLE_MAX = "max"
+"""The worst (largest) member [m/s^2]."""
+ENSEMBLE_WORST_SEED = "worst_seed"
+"""The seed of the worst member."""
+ENSEMBLE_STATISTIC = "statistic"
+"""What the optimiser takes of the ensemble: ``mean`` or ``worst`` (the max)."""
+
+__all__ += [
+    "ENSEMBLE_MAX",
+    "ENSEMBLE_MEAN",
+    "ENSEMBLE_MIN",
+    "ENSEMBLE_SEEDS",
+    "ENSEMBLE_STATISTIC",
+    "ENSEMBLE_STD",
+    "ENSEMBLE_VALUES",
+    "ENSEMBLE_WORST_SEED",
+    "RIDE_ENSEMBLE",
+    "RIDE_MEASURE",
+    "RIDE_SHARES",
+    "RIDE_SHARES_PSD",
+    "SHARE_CROSS",
+]

@@ -14,7 +14,7 @@ import numpy as np
 
 from railmj.core.constants import NEUTRAL_RATE
 from railmj.core.errors import ConfigError
-from railmj.core.keys import RMS_LATERAL_ACCEL, TGAMMA_MEAN
+from railmj.core.keys import RIDE_ENSEMBLE, RIDE_MEASURE, RMS_LATERAL_ACCEL, TGAMMA_MEAN
 from railmj.optimise.design import _expand, _get, _set, _site_names, _site_static
 from railmj.optimise.specs import _assess_config, stability_speeds
 
@@ -39,17 +39,36 @@ def _penalty(exc: Exception) -> float:
 def _ride(
     cfg: Mapping | RunConfig, method: str, track: Mapping | None = None, full: bool = False
 ) -> dict:
-    """The ride measure of one run by the job's method (``rms_lateral_accel``); with
-    ``full`` the whole summary (T-gamma too). The frequency method computes only what
-    is asked for (:func:`railmj.analysis.frequency.ride_evaluation`)."""
+    """The ride measure of one run by the job's method (``rms_lateral_accel``, by the
+    config's ``ride.measure``: the realisation, the PSD or an ensemble's statistic);
+    with ``full`` the whole summary (T-gamma too) of the realisation. The frequency
+    method computes only what is asked for
+    (:func:`railmj.analysis.frequency.ride_evaluation`); the time method runs every
+    member of an ensemble."""
     from railmj.analysis.frequency import frequency_run, ride_evaluation
     from railmj.sim.simulate import simulate
+    from railmj.sim.metrics import ensemble_summary, ensemble_value
+    from railmj.sim.runconfig import resolve_config
 
     if track is not None:  # another track: a config of its own (resolved by the run)
         cfg = {**cfg, "track": track}
     if method == "frequency":
         return frequency_run(cfg, psd=False) if full else ride_evaluation(cfg)
-    return simulate(cfg).summary()
+    rc = resolve_config(cfg)
+    ride = rc.ride
+    if full or ride["measure"] == "realisation":
+        return simulate(rc).summary()
+    if ride["measure"] != "ensemble":
+        raise ConfigError(
+            f"ride.measure = {ride['measure']!r} needs the frequency method (the PSD goes "
+            "through the linearised vehicle); the time method takes 'realisation' or 'ensemble'"
+        )
+    values = [
+        simulate(rc.with_changes(track={**rc.track, "seed": s})).summary()[RMS_LATERAL_ACCEL]
+        for s in ride["seeds"]
+    ]
+    ens = ensemble_summary(ride["seeds"], values, ride["statistic"])
+    return {RMS_LATERAL_ACCEL: ensemble_value(ens), RIDE_ENSEMBLE: ens, RIDE_MEASURE: "ensemble"}
 
 
 def _at(rc: RunConfig, speed: float | None = None, conicity: float | None = None) -> RunConfig:
@@ -304,13 +323,20 @@ def evaluate(task: Mapping) -> dict:
     return _reduce(task, rc, results)
 
 
+def _measure(task: Mapping) -> str:
+    """The ride measure of a task's config (``ride.measure``, checked when the job was
+    loaded)."""
+    ride = task["config"].get("ride")
+    return ride.get("measure", "realisation") if isinstance(ride, Mapping) else "realisation"
+
+
 def evaluate_many(tasks: Sequence[Mapping], threads: int | None = None) -> list[dict]:
     """Evaluate a population: the time-domain runs of every candidate stepped at once on
     threads (:func:`railmj.sim.simulate.simulate_many`); other methods one by one."""
     from railmj.sim.simulate import simulate_many
 
-    if not tasks or tasks[0]["method"] != "time":
-        return [evaluate(t) for t in tasks]
+    if not tasks or tasks[0]["method"] != "time" or _measure(tasks[0]) == "ensemble":
+        return [evaluate(t) for t in tasks]  # (an ensemble's members: run by _ride)
     rcs = [_resolve(t) for t in tasks]
     plans = [
         [] if isinstance(rc, Exception) else _plan(t, rc) for t, rc in zip(tasks, rcs, strict=True)

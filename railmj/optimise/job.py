@@ -28,6 +28,7 @@ from railmj.optimise.specs import (
     OBJECTIVES,
     _assess_spec,
     _ratio_matrix,
+    _ride_spec,
     _stability_spec,
     _static_spec,
     _sweep_label,
@@ -289,6 +290,7 @@ def load_job(job: str | Path | Mapping) -> Job:
             )
         )
         g["max_ratio"] = _ratio_matrix(g, len(g["speeds"]), len(g["conicities"]))
+    base = _ride_spec(base, method, kind, constraints, objective)
     cma_opts = validate(src.get("cma", {}), _CMA_SCHEMA, "cma.")
     if kind == "element":
         target = objective.get("parameter")

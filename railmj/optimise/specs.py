@@ -253,6 +253,53 @@ def stability_speeds(spec: Mapping) -> list[float]:
     return [top - k * step for k in range(n + 1) if top - k * step > 0]
 
 
+def _ride_spec(
+    base: dict, method: str, kind: str, constraints: Mapping, objective: Mapping
+) -> dict:
+    """The base config with the job's ride measure (``[base.ride]``, see
+    :mod:`railmj.optimise`): as given, or by default the PSD for a job that constrains
+    the ride (``constraints.grid``) by the frequency method on a track with a PSD, else
+    the realisation; checked against the method, the objective and the tracks."""
+    from railmj.sim.runconfig import resolve_config
+    from railmj.track import make_track
+
+    ride = resolve_config(base).ride
+    measure = ride["measure"]
+    if "ride" not in base:
+        if "grid" in constraints and method == "frequency":
+            if make_track(resolve_config(base).track).has_psd:
+                return {**base, "ride": {"measure": "psd"}}
+        return base
+    if dict(base["ride"]) == {"measure": "realisation"}:
+        # the run's own default, given to pin a job to it: the job as without it (its
+        # digest, its designs' configs)
+        return {k: v for k, v in base.items() if k != "ride"}
+    if measure == "psd" and method != "frequency":
+        raise ConfigError(
+            f"base.ride.measure = 'psd' needs job.method = 'frequency' (the PSD goes through "
+            f"the linearised vehicle), got method {method!r}: use 'realisation' or 'ensemble'"
+        )
+    if measure != "realisation" and kind == "weighted":
+        raise ConfigError(
+            f"base.ride.measure = {measure!r}: objective 'weighted' takes the T-gamma of one "
+            "run, so its ride is the realisation's: use measure = 'realisation'"
+        )
+    tracks = [base.get("track", {})] + list(objective.get("tracks", []) if kind == "P" else [])
+    for i, tr in enumerate(tracks):
+        where = "base.track" if i == 0 else f"objective.tracks[{i - 1}]"
+        try:
+            rc = resolve_config({**base, "track": tr})
+            track = make_track(rc.track)
+        except RailmjError as exc:
+            raise type(exc)(f"{where}: {exc}") from None
+        if measure == "psd" and not track.has_psd:
+            raise ConfigError(
+                f"base.ride.measure = 'psd' needs tracks with a PSD (random kinds): {where} "
+                f"kind {track.kind!r} has none; use 'realisation'"
+            )
+    return base
+
+
 _ASSESS_RUN_KEYS = {"kind", "track", "simulation", "vehicle", "method", "outputs"}
 
 
@@ -297,8 +344,10 @@ def _assess_spec(name: str, spec: Any, base: Mapping) -> dict:
 
 def _assess_config(cfg: Mapping, spec: Mapping) -> dict:
     """A design's run config for an assessment: its track replaced, its simulation and
-    vehicle tables merged with the assessment's."""
+    vehicle tables merged with the assessment's; an assessment is one run, on the
+    track's realisation (the job's ``ride`` measure is the searches')."""
     out = tree_copy(cfg)
+    out.pop("ride", None)
     if "track" in spec:
         out["track"] = tree_copy(spec["track"])
     for key in ("simulation", "vehicle"):

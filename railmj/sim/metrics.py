@@ -16,6 +16,14 @@ import numpy as np
 
 from railmj.contact.damage import rcf_damage
 from railmj.core.keys import (
+    ENSEMBLE_MAX,
+    ENSEMBLE_MEAN,
+    ENSEMBLE_MIN,
+    ENSEMBLE_SEEDS,
+    ENSEMBLE_STATISTIC,
+    ENSEMBLE_STD,
+    ENSEMBLE_VALUES,
+    ENSEMBLE_WORST_SEED,
     PEAK_LATERAL_ACCEL,
     POINT_PEAK_A_Y,
     POINT_RMS_A_Y,
@@ -34,7 +42,7 @@ from railmj.core.keys import (
     TRACK_SHIFT_FORCE_MAX,
 )
 
-__all__ = ["SUMMARY_UNITS", "en12299", "summarise", "weighted_rms"]
+__all__ = ["SUMMARY_UNITS", "en12299", "ensemble_summary", "summarise", "weighted_rms"]
 
 # EN 12299 / ISO 2631 weightings (f in Hz): band limits, transition, upward step
 _WEIGHTINGS = {
@@ -144,3 +152,28 @@ def summarise(
         "units": SUMMARY_UNITS,
     }
     return out
+
+
+def ensemble_summary(seeds: Sequence[int], values: Sequence[float], statistic: str) -> dict:
+    """An ensemble of a ride measure, one value per track seed: the values, their mean,
+    sample standard deviation (0 for one member), least and largest, the worst member's
+    seed, and ``statistic`` (``mean`` or ``worst``: what an optimiser takes of it,
+    :func:`ensemble_value`)."""
+    v = np.asarray(values, dtype=float)
+    worst = int(np.argmax(v))
+    return {
+        ENSEMBLE_SEEDS: [int(s) for s in seeds],
+        ENSEMBLE_VALUES: [float(x) for x in v],
+        ENSEMBLE_MEAN: float(np.mean(v)),
+        ENSEMBLE_STD: float(np.std(v, ddof=1)) if v.size > 1 else 0.0,
+        ENSEMBLE_MIN: float(np.min(v)),
+        ENSEMBLE_MAX: float(v[worst]),
+        ENSEMBLE_WORST_SEED: int(seeds[worst]),
+        ENSEMBLE_STATISTIC: statistic,
+    }
+
+
+def ensemble_value(ensemble: Mapping) -> float:
+    """The value an optimiser takes of an :func:`ensemble_summary`: the mean, or the
+    worst member."""
+    return ensemble[ENSEMBLE_MEAN if ensemble[ENSEMBLE_STATISTIC] == "mean" else ENSEMBLE_MAX]

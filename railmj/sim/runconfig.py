@@ -29,6 +29,13 @@ A run config (TOML or dict)::
     y1 = 0.002
     [output]
     rerun = "run.rrd"         # also write a recording (same as --rerun)
+    [ride]                    # the ride measure over the track's statistics (optional)
+    measure = "realisation"   # realisation (the track's one draw: the default) | psd
+                              # (the expected value over the track's PSDs, frequency
+                              # method) | ensemble (several realisations of the track)
+    seeds = [1, 2, 3]         # ensemble: the track's seeds, or
+    realisations = 20         # ensemble: N realisations, seeds seed ... seed + N - 1
+    statistic = "mean"        # ensemble: what an optimiser uses, mean | worst
 
 :func:`resolve_config` checks every field once (type, unit, range), fills the
 defaults, makes file paths absolute (relative to the config file's folder) and loads
@@ -46,14 +53,17 @@ from typing import Any
 from railmj.core.errors import ConfigError, ParameterError
 from railmj.core.schema import Choice, Int, Num, NumList, Table, Text, validate
 from railmj.core.tables import tree_copy
+from railmj.track.random_tracks import SEEDED_KINDS
 from railmj.vehicles import load_vehicle
 
 __all__ = [
     "DEFAULT_SIMULATION",
     "MAX_MEMORY_GIB",
     "MAX_STEPS",
+    "RIDE_MEASURES",
     "RunConfig",
     "absolute_paths",
+    "check_ride",
     "resolve_config",
 ]
 
@@ -91,6 +101,23 @@ OUTPUT_SCHEMA = {
 #: defaults of the ``[simulation]`` table
 DEFAULT_SIMULATION = {k: v.default for k, v in SIMULATION_SCHEMA.items()}
 
+#: ``ride.measure``: the track's one realisation, the expected value over its PSDs, or
+#: an ensemble of realisations
+RIDE_MEASURES = ("realisation", "psd", "ensemble")
+#: ``ride.statistic``: what an optimiser takes of an ensemble
+RIDE_STATISTICS = ("mean", "worst")
+#: most realisations of an ensemble (each is a track generated and a response computed)
+MAX_REALISATIONS = 1000
+_SEED = Int(lo=0, hi=2**32 - 1)
+RIDE_SCHEMA = {
+    "measure": Choice(RIDE_MEASURES, default="realisation"),
+    "seeds": NumList(
+        Num("-", lo=0, hi=2**32 - 1), default=None, min_length=1, max_length=MAX_REALISATIONS
+    ),  # integers: check_ride
+    "realisations": Int(default=None, lo=1, hi=MAX_REALISATIONS),
+    "statistic": Choice(RIDE_STATISTICS, default="mean"),
+}
+
 
 @dataclass
 class RunConfig:
@@ -123,10 +150,18 @@ class RunConfig:
     output: dict
     data_dir: Path
     vehicle_file: str | None = None
+    #: the ``[ride]`` table as given, checked (None: not given, the single realisation)
+    ride_table: dict | None = None
 
     @property
     def speed(self) -> float:
         return float(self.simulation["speed"])
+
+    @property
+    def ride(self) -> dict:
+        """The ride measure (``[ride]`` with its defaults): ``measure``, ``statistic``
+        and, for an ensemble, ``seeds``."""
+        return self.ride_table or {"measure": "realisation", "statistic": "mean"}
 
     def to_dict(self) -> dict:
         """The config as run, re-runnable (``config.toml`` of ``--out``)."""
@@ -138,6 +173,7 @@ class RunConfig:
             "track": tree_copy(self.track),
             "simulation": tree_copy(self.simulation),
             **({"output": tree_copy(self.output)} if self.output else {}),
+            **({"ride": tree_copy(self.ride_table)} if self.ride_table else {}),
         }
 
     def with_changes(
@@ -166,10 +202,11 @@ class RunConfig:
             tree_copy(self.output),
             self.data_dir,
             self.vehicle_file,
+            self.ride_table if track is None else _track_ride(self.ride_table, tr),
         )
 
 
-_TOP = {"vehicle", "track", "simulation", "output", "method"}
+_TOP = {"vehicle", "track", "simulation", "output", "method", "ride"}
 _METHOD = Choice(("time", "frequency"))
 
 
@@ -237,7 +274,50 @@ def resolve_config(config: Mapping | RunConfig) -> RunConfig:
     sim = _check_simulation(src.get("simulation", {}))
     track = _check_track(src.get("track", {}))
     output = validate(src.get("output", {}), OUTPUT_SCHEMA, "output.")
-    return RunConfig(params, track, sim, output, data_dir, None if file is None else str(file))
+    ride = check_ride(src["ride"], track) if "ride" in src else None
+    return RunConfig(
+        params, track, sim, output, data_dir, None if file is None else str(file), ride
+    )
+
+
+def check_ride(table: Any, track: Mapping) -> dict:
+    """The ``[ride]`` table checked against itself and the run's ``track`` table, its
+    defaults filled; an ensemble's ``realisations`` turned into its ``seeds`` (the
+    track's seed and the next ones, so that an ensemble of one is the track itself)."""
+    ride = validate(table, RIDE_SCHEMA, "ride.")
+    measure = ride["measure"]
+    given = [k for k in ("seeds", "realisations") if k in ride]
+    if measure != "ensemble":
+        extra = [k for k in (*given, "statistic") if k in table]
+        if extra:
+            raise ConfigError(
+                f"ride.{extra[0]} is for ride.measure = 'ensemble', got measure = {measure!r}"
+            )
+        return ride
+    if len(given) != 1:
+        raise ConfigError(
+            "ride.measure = 'ensemble' needs either ride.seeds (a list of the track's seeds) "
+            f"or ride.realisations (how many), got {given or 'neither'}"
+        )
+    kind = track.get("kind")
+    if "seeds" in ride:
+        ride["seeds"] = [_SEED.check(f"ride.seeds[{i}]", v) for i, v in enumerate(table["seeds"])]
+        if len(set(ride["seeds"])) != len(ride["seeds"]):
+            raise ConfigError(f"ride.seeds repeat a seed: {ride['seeds']!r}")
+    else:
+        first = _SEED.check("track.seed", track.get("seed", 0))
+        ride["seeds"] = [first + i for i in range(ride.pop("realisations"))]
+    if kind not in SEEDED_KINDS:
+        raise ConfigError(
+            f"ride.measure = 'ensemble' varies the track's seed: track kind {kind!r} has none "
+            f"(kinds with a seed: {', '.join(SEEDED_KINDS)})"
+        )
+    return ride
+
+
+def _track_ride(ride: dict | None, track: Mapping) -> dict | None:
+    """A ride table for another track: an ensemble keeps its seeds (checked again)."""
+    return None if ride is None else check_ride(ride, track)
 
 
 def _check_simulation(table: Any) -> dict:

@@ -439,3 +439,8 @@ class RandomTrack(SpectralTrack):
             "h1": self.h1,
             "speed": self.speed,
         }
+
+
+#: the kinds whose config has a ``seed`` (the generated random tracks): a ride ensemble
+#: varies it
+SEEDED_KINDS = ("random", *SPECTRA)

@@ -82,7 +82,7 @@ def test_unknown_top_level_key_lists_the_known_keys():
         resolve_config({"simulaton": {}})
     msg = str(info.value)
     assert "'simulaton'" in msg
-    assert "['method', 'output', 'simulation', 'track', 'vehicle']" in msg
+    assert "['method', 'output', 'ride', 'simulation', 'track', 'vehicle']" in msg
 
 
 def test_unknown_simulation_key_lists_the_known_keys():
