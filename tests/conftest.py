@@ -8,7 +8,7 @@ shared quick assessment, tight curves, climbs) or many linearisations, which tak
 minutes to hours on the Python force path; skipped where the native path is
 unavailable. The Python path's profile contact is checked against the C path, bit for
 bit or to round-off, on short runs that do not carry this mark
-(``tests/sim/test_simulate.py``, ``tests/contact/test_profile_wheelset.py``).
+(``tests/run/test_simulate.py``, ``tests/contact/test_profile_wheelset.py``).
 """
 
 import pytest

@@ -1,4 +1,4 @@
-"""Time-domain runs (railmj.sim.simulate).
+"""Time-domain runs (railmj.run.simulate).
 
 Checked by symmetry: the vehicles are symmetric about their centre plane, so a
 right-hand curve must give the mirror image of the same left-hand curve: every lateral
@@ -16,7 +16,7 @@ import json
 import numpy as np
 import pytest
 
-from railmj.sim.simulate import simulate
+from railmj.run.simulate import simulate
 from tests.sim.suspensions import LY6
 
 CANT = 0.10471975511965977  # rad (pi/30)
@@ -131,7 +131,7 @@ def test_four_axle_force_paths_are_identical(track, path):
 def test_chunked_stepping_equals_one_rollout(monkeypatch):
     """Stepping in chunks (warm start carried over) equals one long rollout, bit for bit,
     with flywheel inerters (equality constraints) in the model."""
-    import railmj.sim.simulate as sim
+    import railmj.run.simulate as sim
 
     cfg = {
         "vehicle": {"suspension": {"lateral": dict(LY6)}},
@@ -153,7 +153,7 @@ def test_runs_on_threads_equal_runs_one_after_the_other():
     Python-path config (linear contact with a flange spring) among them without mixing
     the callbacks."""
     from railmj.core.errors import RailmjError
-    from railmj.sim.simulate import simulate_many
+    from railmj.run.simulate import simulate_many
 
     base = {
         "track": {"kind": "random", "seed": 2, "length": 200.0},
