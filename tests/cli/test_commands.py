@@ -1,4 +1,5 @@
-"""Tier E: ``railmj run`` end to end on small inputs, including bad inputs."""
+"""Tier E: ``railmj run`` and ``railmj sweep`` end to end on small inputs, including bad
+inputs."""
 
 import json
 from pathlib import Path
@@ -106,6 +107,16 @@ def test_diverging_run_is_reported_and_writes_nothing(tmp_path):
         "y1" in r.stderr or "psi" in r.stderr or "y2" in r.stderr or "yc" in r.stderr
     )
     assert not (out / "summary.json").exists()
+
+
+def test_sweep_cli():
+    r = railmj("sweep", "examples/ride.toml", "--speeds", "20,40,70", "--json")
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(r.stdout)["rows"]
+    assert [x["stable"] for x in rows] == [True, True, False]
+    assert rows[0]["rms_lateral_accel"] < rows[1]["rms_lateral_accel"]
+    r = railmj("sweep", "examples/ride.toml", "--speeds", "5:1:1")
+    assert r.returncode == 2 and "--speeds" in r.stderr
 
 
 def test_kink_example_excites_the_vehicle():

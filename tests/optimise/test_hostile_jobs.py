@@ -1,21 +1,15 @@
-"""Hostile optimisation jobs: job files, ``--workers``/``--scheduler``, checkpoints
-(corrupt, truncated, foreign, wrong version, hostile), and worker lifetime (issue:
-hardening).
+"""Hostile optimisation jobs: job files, ``--workers``/``--scheduler``, and worker
+lifetime (issue: hardening); hostile checkpoints are in ``test_journal.py``.
 
 Job and option cases are refused before anything is evaluated (exit 2, the field, the
-value, the unit; no output folder left). A checkpoint that is not this job's journal is
-refused on ``--resume`` (exit 2) without running anything in it and without touching
-the folder. Killing a job with worker processes leaves no worker behind.
+value, the unit; no output folder left). Killing a job with worker processes leaves no
+worker behind.
 """
 
 from __future__ import annotations
 
 import copy
-import hashlib
-import json
 import os
-import pickle
-import shutil
 import signal
 import subprocess
 import sys
@@ -25,27 +19,10 @@ from pathlib import Path
 import pytest
 
 from railmj.core.tables import to_toml
-from tests.hostile import Sandbox, cli, files_under, refused
+from tests.hostile import Sandbox, refused
+from tests.optimise.jobs import SMALL_JOB as JOB
 
 ROOT = Path(__file__).resolve().parents[2]
-
-JOB = {
-    "job": {"name": "hostile", "method": "frequency", "objective": "rms"},
-    "base": {
-        "track": {"kind": "random", "seed": 1, "length": 600.0},
-        "simulation": {"speed": 31.0, "duration": 15.0, "settle": 2.0},
-    },
-    "cma": {"popsize": 4, "sigma0": 0.25, "seed": 2, "max_evals": 8},
-    "search": [
-        {
-            "layout": "Ly2",
-            "parameters": {
-                "lateral.c": {"min": 1.0e3, "max": 1.0e5, "unit": "N s/m"},
-                "lateral.bp": {"min": 1.0, "max": 2.0e4, "unit": "kg"},
-            },
-        }
-    ],
-}
 
 
 @pytest.fixture
@@ -308,208 +285,6 @@ def test_optimise_out_that_is_a_file(box):
         "'taken'",
         "is a file",
     )
-
-
-# ---------------------------------------------------------------- checkpoints
-
-
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory):
-    """A finished job folder with its checkpoint journal (evaluated once)."""
-    base = tmp_path_factory.mktemp("job")
-    jf = base / "job.toml"
-    jf.write_text(to_toml(JOB))
-    out = base / "out"
-    rc, _, err = cli("optimise", jf, "--out", out, "--workers", "1", "--no-replay")
-    assert rc == 0, err
-    return jf, out
-
-
-def _digest(folder: Path) -> dict:
-    return {p: hashlib.sha256((folder / p).read_bytes()).hexdigest()
-            for p in files_under(folder) if (folder / p).is_file()}  # fmt: skip
-
-
-def _journal(out: Path) -> list[str]:
-    return (out / "checkpoint.jsonl").read_text().splitlines()
-
-
-def _header(change):
-    def f(lines):
-        head = json.loads(lines[0])
-        change(head)
-        return [json.dumps(head), *lines[1:]]
-
-    return f
-
-
-def _record(i, change):
-    def f(lines):
-        rec = json.loads(lines[i])
-        lines = list(lines)
-        lines[i] = json.dumps(change(rec))
-        return lines
-
-    return f
-
-
-MARKER = "railmj-pwned"
-
-
-class _Payload:
-    """Unpickling this runs a command that creates the marker file."""
-
-    def __reduce__(self):
-        return (os.system, (f"touch {MARKER}",))
-
-
-CHECKPOINTS = [
-    ("garbage", lambda lines: ["this is not json"], ["not a railmj optimise checkpoint"]),
-    ("empty", lambda lines: [], ["not a railmj optimise checkpoint"]),
-    (
-        "truncated-header",
-        lambda lines: [lines[0][: len(lines[0]) // 2]],
-        ["not a railmj optimise checkpoint"],
-    ),
-    ("header-list", lambda lines: ["[1, 2, 3]", *lines[1:]], ["not a railmj optimise checkpoint"]),
-    ("header-number", lambda lines: ["42", *lines[1:]], ["not a railmj optimise checkpoint"]),
-    (
-        "foreign",
-        _header(lambda h: h.update(format="someone else's")),
-        ["not a railmj optimise checkpoint"],
-    ),
-    ("version-1", _header(lambda h: h.update(version=1)), ["version 1", "start afresh"]),
-    ("version-text", _header(lambda h: h.update(version="2")), ["version '2'"]),
-    ("other-job", _header(lambda h: h.update(job="0" * 64)), ["different job"]),
-    ("other-pycma", _header(lambda h: h.update(cma="0.0.1")), ["pycma 0.0.1"]),
-    ("no-reference", _header(lambda h: h.pop("reference")), ["reference"]),
-    ("damaged-middle", lambda lines: [lines[0], "{oops", *lines[1:]], ["line 2", "damaged"]),
-    ("record-list", _record(1, lambda r: [1, 2]), ["line 2"]),
-    (
-        "record-no-results",
-        _record(1, lambda r: {k: v for k, v in r.items() if k != "results"}),
-        ["line 2", "results"],
-    ),
-    ("record-x-text", _record(1, lambda r: {**r, "X": "os.system('id')"}), ["line 2", "X"]),
-    (
-        "record-result-missing-key",
-        _record(1, lambda r: {**r, "results": [{"x": [1, 2]}] * len(r["results"])}),
-        ["line 2", "objective"],
-    ),
-    ("record-search-text", _record(1, lambda r: {**r, "search": "0"}), ["line 2", "search"]),
-    (
-        "record-other-candidates",
-        _record(1, lambda r: {**r, "X": [[0.5, 0.5]] * len(r["X"])}),
-        ["cannot be replayed"],
-    ),
-    ("deep-nesting", lambda lines: [lines[0], "[" * 100000 + "]" * 100000, *lines[1:]], ["line 2"]),
-    ("nan-header", lambda lines: ["NaN", *lines[1:]], ["not a railmj optimise checkpoint"]),
-]
-
-
-@pytest.mark.parametrize("name,corrupt,names", CHECKPOINTS, ids=[c[0] for c in CHECKPOINTS])
-def test_bad_checkpoint_is_refused_on_resume(tmp_path, finished, name, corrupt, names):
-    jf, done = finished
-    out = tmp_path / "out"
-    shutil.copytree(done, out)
-    ck = out / "checkpoint.jsonl"
-    ck.write_text("\n".join(corrupt(_journal(out))) + "\n")
-    before = _digest(out)
-    box = Sandbox(tmp_path)
-    msg = refused(
-        box.call("optimise", jf, "--out", out, "--resume", "--workers", "1", "--no-replay"), *names
-    )
-    assert "checkpoint" in msg, msg
-    assert _digest(out) == before  # nothing written, nothing removed
-
-
-def test_checkpoint_bytes_that_are_not_text(tmp_path, finished):
-    jf, done = finished
-    out = tmp_path / "out"
-    shutil.copytree(done, out)
-    (out / "checkpoint.jsonl").write_bytes(b"\xff\xfe\x00garbage")
-    box = Sandbox(tmp_path)
-    refused(
-        box.call("optimise", jf, "--out", out, "--resume", "--workers", "1"), "checkpoint", "UTF-8"
-    )
-
-
-def test_checkpoint_that_is_a_folder(tmp_path, finished):
-    jf, done = finished
-    out = tmp_path / "out"
-    shutil.copytree(done, out)
-    (out / "checkpoint.jsonl").unlink()
-    (out / "checkpoint.jsonl").mkdir()
-    box = Sandbox(tmp_path)
-    refused(
-        box.call("optimise", jf, "--out", out, "--resume", "--workers", "1"),
-        "checkpoint",
-        "is a folder",
-    )
-
-
-@pytest.mark.parametrize("form", ["pickle", "pickle-after-header", "json-reduce"])
-def test_a_hostile_checkpoint_cannot_run_code(tmp_path, finished, form):
-    """A checkpoint crafted to run a command when unpickled (or a JSON imitation of a
-    pickle's reduce) is refused as data; the command never runs."""
-    jf, done = finished
-    out = tmp_path / "out"
-    shutil.copytree(done, out)
-    payload = pickle.dumps(_Payload())
-    # the payload really is executable (unpickled here in a scratch folder)
-    scratch = tmp_path / "scratch"
-    scratch.mkdir()
-    cwd = os.getcwd()
-    os.chdir(scratch)
-    try:
-        pickle.loads(payload)
-    finally:
-        os.chdir(cwd)
-    assert (scratch / MARKER).exists()
-    ck = out / "checkpoint.jsonl"
-    if form == "pickle":
-        ck.write_bytes(payload)
-    elif form == "pickle-after-header":
-        ck.write_bytes(_journal(out)[0].encode() + b"\n" + payload + b"\n" + payload + b"\n")
-    else:
-        head = _journal(out)[0]
-        rec = {
-            "search": 0,
-            "__reduce__": ["os.system", [f"touch {MARKER}"]],
-            "X": "__import__('os')",
-        }
-        ck.write_text(head + "\n" + json.dumps(rec) + "\n")
-    box = Sandbox(tmp_path)
-    rc, o, err = box.call("optimise", jf, "--out", out, "--resume", "--workers", "1", "--no-replay")
-    assert rc == 2, (rc, o, err)
-    assert "Traceback" not in err and "checkpoint" in err, err
-    assert not (tmp_path / MARKER).exists() and not (out / MARKER).exists()
-    assert not Path(MARKER).exists()
-
-
-def test_the_checkpoint_reader_has_no_code_paths():
-    """The journal is read with json alone: no pickle, marshal, eval or exec anywhere in
-    the optimiser (its journal module, and every module that hands it records)."""
-    import railmj.optimise as opt
-
-    files = sorted(Path(opt.__file__).parent.glob("*.py"))
-    assert any(f.name == "journal.py" for f in files)
-    for f in files:
-        src = f.read_text()
-        for bad in ("import pickle", "pickle.load", "marshal", "eval(", "exec(", "yaml.load"):
-            assert bad not in src, (f.name, bad)
-
-
-def test_a_valid_checkpoint_resumes(tmp_path, finished):
-    """The base of the cases above: the untouched journal resumes to the same result."""
-    jf, done = finished
-    out = tmp_path / "out"
-    shutil.copytree(done, out)
-    rc, _, err = cli("optimise", jf, "--out", out, "--resume", "--workers", "1", "--no-replay")
-    assert rc == 0, err
-    a = json.loads((done / "summary.json").read_text())["searches"][0]["parameters"]
-    b = json.loads((out / "summary.json").read_text())["searches"][0]["parameters"]
-    assert a == b
 
 
 # ------------------------------------------------------------ worker lifetime

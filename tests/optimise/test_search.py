@@ -1,4 +1,4 @@
-"""Tier D/E: CMA-ES searches (issue 5): recovery, constraints, determinism, resume, bad jobs."""
+"""Tier D/E: CMA-ES searches (issue 5): recovery, constraints, determinism, restarts, resume."""
 
 import json
 import os
@@ -12,11 +12,9 @@ import numpy as np
 import pytest
 
 from railmj.analysis.frequency import frequency_run
-from railmj.core.errors import ConfigError, RailmjError
 from railmj.core.tables import to_toml
 from railmj.optimise import candidate_config, load_job, run_job
-from tests.clihelp import railmj
-from tests.optimise.jobs import BASE, LY2, quiet, ride_job
+from tests.optimise.jobs import BASE, quiet, ride_job
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -35,39 +33,6 @@ def test_recovers_a_known_optimum_within_budget(tmp_path):
     assert best["parameters"]["suspension.lateral.c"]["value"] == pytest.approx(2.2e4, rel=0.01)
     assert best["parameters"]["suspension.lateral.bp"]["value"] == pytest.approx(650.0, rel=0.01)
     assert best["objective"] < 1e-3
-
-
-def test_ride_study_outputs_and_ranking(tmp_path):
-    ly1 = {
-        "layout": "Ly1",
-        "parameters": {"lateral.c": {"min": 1.0e3, "max": 1.0e5, "unit": "N s/m"}},
-    }
-    s = run_job(ride_job(max_evals=60, searches=[ly1, LY2]), tmp_path, workers=1, log=quiet)
-    for f in (
-        "summary.json",
-        "history.csv",
-        "job.toml",
-        "best_Ly1.toml",
-        "best_Ly2.toml",
-        "optimise.rrd",
-        "checkpoint.jsonl",
-    ):
-        assert (tmp_path / f).is_file(), f
-    assert s["ranking"] == ["Ly2", "Ly1"]  # an added inerter cannot make the best ride worse
-    ly2 = next(r for r in s["searches"] if r["search"] == "Ly2")
-    assert ly2["improvement_over_first_search"] > 0.05
-    # the tuned vehicle file is a runnable config that reproduces the reported RMS
-    r = railmj(
-        "run",
-        str(tmp_path / "best_Ly2.toml"),
-        "--method",
-        "frequency",
-        "--json",
-    )
-    assert r.returncode == 0, r.stderr
-    assert json.loads(r.stdout)["rms_lateral_accel"] == pytest.approx(ly2["rms"], rel=1e-12)
-    lines = (tmp_path / "history.csv").read_text().splitlines()
-    assert len(lines) == 1 + sum(x["evaluations"] for x in s["searches"])
 
 
 def test_constrained_search_is_feasible_when_rechecked(tmp_path):
@@ -218,55 +183,6 @@ def test_resume_after_kill_gives_the_same_result(tmp_path):
     assert _summary_best(out) == _summary_best(ref)
 
 
-@pytest.mark.parametrize(
-    "change,message",
-    [
-        (
-            lambda j: j["search"][0]["parameters"].update(
-                {"lateral.zz": {"min": 1, "max": 2, "unit": "kg"}}
-            ),
-            "layout Ly2 has no element 'zz'",
-        ),
-        (
-            lambda j: j["search"][0]["parameters"]["lateral.c"].update({"min": 5e4, "max": 1e3}),
-            "lower bound 50000 N s/m is not below upper bound 1000 N s/m",
-        ),
-        (lambda j: j["search"][0]["parameters"]["lateral.bp"].pop("unit"), "'unit' is missing"),
-        (
-            lambda j: j["search"][0]["parameters"]["lateral.bp"].update({"unit": "N/m"}),
-            "unit must be 'kg'",
-        ),
-        (lambda j: j["job"].update({"objective": "comfort"}), "unknown objective 'comfort'"),
-        (lambda j: j["job"].update({"method": "guess"}), "job.method must be one of"),
-        (lambda j: j["search"][0].update({"layout": "Ly9"}), "unknown layout 'Ly9'"),
-        (
-            lambda j: j.update(
-                {"constraints": {"grid": {"speeds": [-3.0], "conicities": [0.2], "max_ratio": 1.1}}}
-            ),
-            "constraints.grid.speeds[0] must be in (0, 200] [m/s], got -3.0 m/s",
-        ),
-    ],
-)
-def test_bad_job_files_are_rejected_before_evaluation(tmp_path, change, message):
-    job = json.loads(json.dumps(ride_job()))
-    change(job)
-    with pytest.raises(RailmjError) as exc:  # ConfigError or ParameterError
-        load_job(job)
-    assert message in str(exc.value)
-    jf = tmp_path / "bad.toml"
-    jf.write_text(to_toml(job))
-    r = railmj(
-        "optimise",
-        str(jf),
-        "--out",
-        str(tmp_path / "o"),
-        "--workers",
-        "1",
-    )
-    assert r.returncode == 2 and message in r.stderr
-    assert not (tmp_path / "o" / "history.csv").exists()
-
-
 def test_generic_network_reports_its_collapsed_layout(tmp_path):
     search = {
         "layout": "GN2",
@@ -317,13 +233,6 @@ def test_generic_network_springs_may_go_to_zero_or_infinity(tmp_path):
     assert "inf" in hist or ",0.0," in hist  # the limits were visited
 
 
-def test_limits_only_for_springs():
-    job = json.loads(json.dumps(ride_job()))
-    job["search"][0]["parameters"]["lateral.c"]["limits"] = True
-    with pytest.raises(ConfigError, match="'limits'.*springs"):
-        load_job(job)
-
-
 def test_two_track_objective_is_one_for_the_reference_vehicle():
     """P = mean_j(J_j / J_j,ref): the base vehicle itself scores exactly 1."""
     from railmj.optimise import evaluate
@@ -351,24 +260,6 @@ def test_two_track_objective_is_one_for_the_reference_vehicle():
     softer = json.loads(json.dumps(BASE))
     softer["vehicle"] = {"suspension": {"lateral": {"layout": "Ly1", "Ky": 2.555e5, "c": 3e3}}}
     assert evaluate({**task, "config": softer})["objective"] != pytest.approx(1.0, rel=1e-3)
-
-
-def test_resume_refuses_a_changed_job(tmp_path):
-    job = ride_job(max_evals=12)
-    run_job(job, tmp_path, workers=1, log=quiet, replay=False)
-    changed = ride_job(max_evals=24)
-    with pytest.raises(ConfigError, match="different job"):
-        run_job(changed, tmp_path, workers=1, log=quiet, replay=False, resume=True)
-
-
-def test_sweep_cli():
-    r = railmj("sweep", "examples/ride.toml", "--speeds", "20,40,70", "--json")
-    assert r.returncode == 0, r.stderr
-    rows = json.loads(r.stdout)["rows"]
-    assert [x["stable"] for x in rows] == [True, True, False]
-    assert rows[0]["rms_lateral_accel"] < rows[1]["rms_lateral_accel"]
-    r = railmj("sweep", "examples/ride.toml", "--speeds", "5:1:1")
-    assert r.returncode == 2 and "--speeds" in r.stderr
 
 
 @pytest.mark.python_path

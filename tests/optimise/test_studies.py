@@ -9,7 +9,6 @@ machinery on tiny budgets, short tracks, one or two Kx values and two layouts.
 import copy
 import json
 import math
-import shutil
 
 import numpy as np
 import pytest
@@ -19,83 +18,21 @@ from railmj.analysis.linear import critical_speed, vehicle_at
 from railmj.core.errors import ConfigError
 from railmj.optimise import candidate_config, evaluate, load_job, run_job
 from railmj.sim.runconfig import resolve_config
+from tests.optimise.jobs import (
+    BASE2,
+    BASE4,
+    CANT,
+    KBX,
+    UP_TO,
+    R,
+    V,
+    pys_job,
+    quiet,
+    tradeoff_job,
+)
 from tests.reference import two_axle as ref
 
-V = 31.0
-R, CANT = 1000.0, math.pi / 30
-BASE2 = {
-    "track": {"kind": "random", "seed": 1, "length": 600.0},
-    "simulation": {"speed": V, "duration": 15.0, "settle": 2.0},
-}
-CURVING = {
-    "method": "time",
-    "outputs": ["tgamma_mean"],
-    "track": {"kind": "curve", "radius": R, "cant": CANT, "speed": V, "times": [2, 1, 14, 1]},
-    "simulation": {"speed": V, "duration": 17.0, "settle": 1.0, "metrics_window": [13.0, 16.5]},
-}
-LY1_LX1 = {
-    "name": "Ly1+Lx1",
-    "layout": "Ly1",
-    "parameters": {"lateral.c": {"min": 1.0e3, "max": 1.0e5, "unit": "N s/m"}},
-}
-LY2_LX2 = {
-    "name": "Ly2+Lx2",
-    "layout": "Ly2",
-    "longitudinal_layout": "Lx2",
-    "parameters": {
-        "lateral.c": {"min": 1.0e3, "max": 1.0e5, "unit": "N s/m"},
-        "lateral.bp": {"min": 1.0, "max": 2.0e4, "unit": "kg"},
-        "longitudinal.ksx": {"min": 1.0e5, "max": 1.0e8, "unit": "N/m"},
-        "longitudinal.csx": {"min": 1.0e3, "max": 1.0e6, "unit": "N s/m"},
-    },
-}
-
-
-def tradeoff_job(kx=(0.5e6, 2.0e6), creep=("full", "half"), max_evals=12, assess=True):
-    job = {
-        "job": {"name": "mini study 2", "method": "frequency", "objective": "rms"},
-        "base": BASE2,
-        "cma": {"popsize": 6, "sigma0": 0.25, "seed": 1, "max_evals": max_evals},
-        "sweep": {
-            "longitudinal.Kx": {"values": list(kx), "unit": "N/m"},
-            "contact.creep": {"values": list(creep)},
-        },
-        "search": [LY1_LX1, LY2_LX2],
-    }
-    if assess:
-        job["assess"] = {"curving": CURVING}
-    return copy.deepcopy(job)
-
-
-def quiet(msg):
-    pass
-
-
 # ------------------------------------------------------------------------ study 2
-
-
-def test_sweep_expands_every_search_at_every_combination():
-    job = load_job(tradeoff_job())
-    names = [s.name for s in job.searches]
-    # first sweep key outermost, the searches innermost
-    assert names == [
-        "Ly1+Lx1 [Kx=500000, creep=full]",
-        "Ly2+Lx2 [Kx=500000, creep=full]",
-        "Ly1+Lx1 [Kx=500000, creep=half]",
-        "Ly2+Lx2 [Kx=500000, creep=half]",
-        "Ly1+Lx1 [Kx=2e+06, creep=full]",
-        "Ly2+Lx2 [Kx=2e+06, creep=full]",
-        "Ly1+Lx1 [Kx=2e+06, creep=half]",
-        "Ly2+Lx2 [Kx=2e+06, creep=half]",
-    ]
-    for s in job.searches:
-        assert s.group in ("Ly1+Lx1", "Ly2+Lx2")
-        cfg = candidate_config(BASE2, s.overrides, s.parameters, [1.0] * len(s.parameters))
-        veh = cfg["vehicle"]
-        assert veh["suspension"]["longitudinal"]["Kx"] == s.sweep["suspension.longitudinal.Kx"]
-        assert veh["contact"]["creep"] == s.sweep["contact.creep"]
-        lx = veh["suspension"]["longitudinal"].get("layout", "Lx1")  # Lx1: the data file's
-        assert lx == ("Lx2" if s.group == "Ly2+Lx2" else "Lx1")
 
 
 @pytest.mark.parametrize(
@@ -231,37 +168,6 @@ def test_a_bad_assessment_fails_before_any_search(tmp_path):
 
 # ------------------------------------------------------------------------ study 3
 
-BASE4 = {
-    "vehicle": {"name": "four-axle", "contact": {"conicity": 0.3}},
-    "track": {"kind": "erri-low", "seed": 1, "length": 700.0},
-    "simulation": {"speed": 33.5, "duration": 18.0, "settle": 2.0},
-}
-UP_TO = 36.85  # m/s, 1.1 x 33.5
-KBX = {"min": 7.0e3, "max": 7.0e6, "unit": "N/m", "initial": 7.0e6}
-
-
-def pys_job(constraints, max_evals=60):
-    return copy.deepcopy(
-        {
-            "job": {"name": "mini study 3", "method": "frequency", "objective": "element"},
-            "objective": {"parameter": "primary_longitudinal.kbx"},
-            "base": BASE4,
-            "constraints": constraints,
-            "cma": {"popsize": 6, "sigma0": 0.25, "seed": 2, "max_evals": max_evals},
-            "search": [
-                {
-                    "name": "S1",
-                    "site": "primary_lateral",
-                    "layout": "S1",
-                    "parameters": {
-                        "primary_longitudinal.kbx": KBX,
-                        "primary_lateral.cby": {"min": 1.0e3, "max": 5.0e4, "unit": "N s/m"},
-                    },
-                }
-            ],
-        }
-    )
-
 
 def _task(job, kbx, cby=1.75e3):
     s = job.searches[0]
@@ -377,46 +283,6 @@ def test_element_objective_minimises_kbx_while_the_constraints_hold(tmp_path):
     assert b["margin"] < 0.02
     if b["name"].startswith("grid"):
         assert b["margin"] == pytest.approx(min(margins), abs=1e-9)
-
-
-def test_summary_names_the_constraints(tmp_path):
-    """A tiny run: the binding constraint is in summary.json with name, value, limit."""
-    grid = {"speeds": [33.5], "conicities": [0.5], "max_ratio": 1.0}
-    s = run_job(pys_job({"grid": grid}, max_evals=6), tmp_path, workers=1, log=quiet,
-                replay=False)  # fmt: skip
-    best = s["searches"][0]
-    assert [c["name"] for c in best["constraints"]] == ["grid rms ratio at 33.5 m/s, conicity 0.5"]
-    c = best["constraints"][0]
-    assert c["value"] <= c["limit"] == 1.0 and c["margin"] == pytest.approx(1.0 - c["value"])
-    assert s["units"]["objective"] == "N/m"
-    shutil.rmtree(tmp_path)
-
-
-@pytest.mark.parametrize(
-    "name,values",
-    [
-        ("S1", {"kby": 1.752e6, "cby": 5.0e4, "k1y": 1.0e7}),
-        ("GN1", {"ky": 1.752e6, "k1": math.inf, "k2": 2.87e6, "k3": math.inf, "k4": 6.9e6,
-                 "c": 5.0e4, "b": 5.7e3}),
-        ("GN1", {"ky": 1.752e6, "k1": 3.0e6, "k2": 4.0e6, "k3": 0.0, "k4": 0.0,
-                 "c": 5.0e4, "b": 5.7e3}),
-        ("GN2", {"ky": 1.752e6, "k1": 3.0e6, "k2": 0.0, "k3": 2.0e6, "k4": 5.0e6,
-                 "c": 5.0e4, "b": 5.7e3}),
-        ("GN2", {"ky": 1.752e6, "k1": math.inf, "k2": 0.0, "k3": 0.0, "k4": 5.0e6,
-                 "c": 5.0e4, "b": 5.7e3}),
-        ("Ly6", {"Ky": 2.555e5, "k": 2.0e5, "c": 3.8e4, "b": 4.3e3, "bp": 835.0}),
-    ],
-)  # fmt: skip
-def test_static_stiffness_is_the_zero_frequency_limit_of_the_admittance(name, values):
-    """The static-stiffness constraint's value against the network's own admittance:
-    ``s Y(s)`` as s -> 0 (at s = 1e-9 1/s, where the dampers and inerters add
-    c s <= 5e-5 N/m, 3e-11 of the stiffness; tolerance 1e-9)."""
-    from railmj.networks.layouts import layout
-    from railmj.optimise import static_stiffness
-
-    net = layout(name, **values)
-    limit = float(np.real(1e-9 * net.admittance(np.array([1e-9]))[0]))
-    assert static_stiffness(net.topology, net.values) == pytest.approx(limit, rel=1e-9)
 
 
 def test_static_stiffness_constraint_rejects_a_parallel_spring():

@@ -1,0 +1,151 @@
+"""railmj.optimise.job: a job file read and validated by load_job before anything is
+evaluated (its parameters, searches, sweep expansion and options, with defaults filled)."""
+
+import json
+
+import pytest
+
+from railmj.core.errors import ConfigError, RailmjError
+from railmj.core.tables import to_toml
+from railmj.optimise import candidate_config, load_job
+from railmj.optimise.job import _CMA_DEFAULTS, _restarts
+from tests.clihelp import railmj
+from tests.optimise.jobs import BASE, BASE2, LY2, ride_job, tradeoff_job
+
+
+@pytest.mark.parametrize(
+    "change,message",
+    [
+        (
+            lambda j: j["search"][0]["parameters"].update(
+                {"lateral.zz": {"min": 1, "max": 2, "unit": "kg"}}
+            ),
+            "layout Ly2 has no element 'zz'",
+        ),
+        (
+            lambda j: j["search"][0]["parameters"]["lateral.c"].update({"min": 5e4, "max": 1e3}),
+            "lower bound 50000 N s/m is not below upper bound 1000 N s/m",
+        ),
+        (lambda j: j["search"][0]["parameters"]["lateral.bp"].pop("unit"), "'unit' is missing"),
+        (
+            lambda j: j["search"][0]["parameters"]["lateral.bp"].update({"unit": "N/m"}),
+            "unit must be 'kg'",
+        ),
+        (lambda j: j["job"].update({"objective": "comfort"}), "unknown objective 'comfort'"),
+        (lambda j: j["job"].update({"method": "guess"}), "job.method must be one of"),
+        (lambda j: j["search"][0].update({"layout": "Ly9"}), "unknown layout 'Ly9'"),
+        (
+            lambda j: j.update(
+                {"constraints": {"grid": {"speeds": [-3.0], "conicities": [0.2], "max_ratio": 1.1}}}
+            ),
+            "constraints.grid.speeds[0] must be in (0, 200] [m/s], got -3.0 m/s",
+        ),
+    ],
+)
+def test_bad_job_files_are_rejected_before_evaluation(tmp_path, change, message):
+    job = json.loads(json.dumps(ride_job()))
+    change(job)
+    with pytest.raises(RailmjError) as exc:  # ConfigError or ParameterError
+        load_job(job)
+    assert message in str(exc.value)
+    jf = tmp_path / "bad.toml"
+    jf.write_text(to_toml(job))
+    r = railmj(
+        "optimise",
+        str(jf),
+        "--out",
+        str(tmp_path / "o"),
+        "--workers",
+        "1",
+    )
+    assert r.returncode == 2 and message in r.stderr
+    assert not (tmp_path / "o" / "history.csv").exists()
+
+
+def test_limits_only_for_springs():
+    job = json.loads(json.dumps(ride_job()))
+    job["search"][0]["parameters"]["lateral.c"]["limits"] = True
+    with pytest.raises(ConfigError, match="'limits'.*springs"):
+        load_job(job)
+
+
+def test_sweep_expands_every_search_at_every_combination():
+    job = load_job(tradeoff_job())
+    names = [s.name for s in job.searches]
+    # first sweep key outermost, the searches innermost
+    assert names == [
+        "Ly1+Lx1 [Kx=500000, creep=full]",
+        "Ly2+Lx2 [Kx=500000, creep=full]",
+        "Ly1+Lx1 [Kx=500000, creep=half]",
+        "Ly2+Lx2 [Kx=500000, creep=half]",
+        "Ly1+Lx1 [Kx=2e+06, creep=full]",
+        "Ly2+Lx2 [Kx=2e+06, creep=full]",
+        "Ly1+Lx1 [Kx=2e+06, creep=half]",
+        "Ly2+Lx2 [Kx=2e+06, creep=half]",
+    ]
+    for s in job.searches:
+        assert s.group in ("Ly1+Lx1", "Ly2+Lx2")
+        cfg = candidate_config(BASE2, s.overrides, s.parameters, [1.0] * len(s.parameters))
+        veh = cfg["vehicle"]
+        assert veh["suspension"]["longitudinal"]["Kx"] == s.sweep["suspension.longitudinal.Kx"]
+        assert veh["contact"]["creep"] == s.sweep["contact.creep"]
+        lx = veh["suspension"]["longitudinal"].get("layout", "Lx1")  # Lx1: the data file's
+        assert lx == ("Lx2" if s.group == "Ly2+Lx2" else "Lx1")
+
+
+def test_a_loaded_job_holds_its_parameters_and_options_with_defaults(tmp_path):
+    """Short paths expanded, the unit kept, log scale chosen for a range over two
+    decades unless given, the layout in the search's overrides, cma defaults filled;
+    the job file on disk gives the same job as its table."""
+    ly1 = {
+        "name": "narrow",
+        "layout": "Ly1",
+        "restarts": 2,
+        "parameters": {
+            "lateral.c": {"min": 1.0e4, "max": 5.0e4, "unit": "N s/m", "initial": 2.0e4},
+            "lateral.Ky": {"min": 1.0e5, "max": 1.0e6, "unit": "N/m", "log": False},
+        },
+    }
+    spec = ride_job(searches=[LY2, ly1])
+    job = load_job(spec)
+    assert (job.name, job.method, job.objective) == ("test ride", "frequency", {"kind": "rms"})
+    assert job.base == BASE and job.constraints == {} and job.sweep == {}
+    wide, narrow = job.searches
+    assert (wide.name, narrow.name) == ("Ly2", "narrow")
+    assert wide.overrides == {"suspension": {"lateral": {"layout": "Ly2"}}}
+    c, bp = wide.parameters
+    assert (c.path, c.min, c.max, c.unit, c.log) == (
+        "suspension.lateral.c",
+        1e3,
+        1e5,
+        "N s/m",
+        False,
+    )  # 100 times: not more than two decades, a linear scale
+    # 2e4 times: a log scale
+    assert (bp.path, bp.unit, bp.log, bp.initial, bp.limits) == (
+        "suspension.lateral.bp",
+        "kg",
+        True,
+        None,
+        False,
+    )
+    c, ky = narrow.parameters
+    assert (c.log, c.initial) == (False, 2.0e4)
+    assert (ky.path, ky.log) == ("suspension.lateral.Ky", False)  # as given
+    given = spec["cma"]
+    assert job.cma == {**_CMA_DEFAULTS, **given}
+    assert [_restarts(job, i) for i in (0, 1)] == [_CMA_DEFAULTS["restarts"], 2]
+    assert job.resolved()["cma"] == job.cma
+    path = tmp_path / "job.toml"
+    path.write_text(to_toml(spec))
+    assert load_job(path).resolved() == job.resolved()
+
+
+def test_every_element_of_a_layout_needs_a_value():
+    """Ly2's inerter bp has no value in the data file: neither searched nor fixed, the job
+    is refused naming it; fixed, it is accepted and lands in the overrides."""
+    only_c = {"layout": "Ly2", "parameters": {"lateral.c": LY2["parameters"]["lateral.c"]}}
+    with pytest.raises(ConfigError, match=r"lateral layout Ly2 element\(s\) \['bp'\] have no"):
+        load_job(ride_job(searches=[only_c]))
+    job = load_job(ride_job(searches=[{**only_c, "fixed": {"lateral.bp": 650.0}}]))
+    assert job.searches[0].overrides["suspension"]["lateral"] == {"layout": "Ly2", "bp": 650.0}
