@@ -1,0 +1,102 @@
+"""railmj.cli.main: the parser and the exit codes of the ``railmj`` command line (0
+success, 1 a run that failed or a fault of railmj, one line naming where, 2 bad input,
+130 interrupted), and the printing of ``railmj validate``'s checks; in process."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import re
+from types import SimpleNamespace
+
+import pytest
+
+import railmj
+from railmj.core.errors import ConfigError, SimulationError
+
+#: the module (``railmj.cli.main`` as an attribute is its function ``main``)
+cli_main = importlib.import_module("railmj.cli.main")
+
+
+def _failing(exc):
+    def command(args):
+        raise exc
+
+    return command
+
+
+@pytest.fixture
+def run(monkeypatch, capsys):
+    """``run(exc)``: ``railmj check-model m.xml`` whose handler raises ``exc``;
+    ``(exit code, stderr)``."""
+
+    def call(exc):
+        monkeypatch.setattr(cli_main, "_cmd_check_model", _failing(exc))
+        rc = cli_main.main(["check-model", "m.xml"])
+        return rc, capsys.readouterr().err
+
+    return call
+
+
+def test_no_command_prints_the_help_and_exits_2(capsys):
+    assert cli_main.main([]) == 2
+    out = capsys.readouterr().out
+    assert out.startswith("usage: railmj") and "check-model" in out and "optimise" in out
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli_main.main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"railmj {railmj.__version__}"
+
+
+def test_bad_input_exits_2_and_a_failed_run_1_each_in_one_line(run):
+    rc, err = run(ConfigError("simulation.speed must be > 0 [m/s], got -5"))
+    assert rc == 2
+    assert err == "railmj check-model: error: simulation.speed must be > 0 [m/s], got -5\n"
+    rc, err = run(SimulationError("diverged at t = 1.5 s (y1)"))
+    assert rc == 1 and err == "railmj check-model: error: diverged at t = 1.5 s (y1)\n"
+    rc, err = run(KeyboardInterrupt())
+    assert rc == 130 and err == "railmj check-model: interrupted\n"
+
+
+def test_a_fault_of_railmj_is_one_line_naming_where_unless_debugging(run, monkeypatch):
+    monkeypatch.delenv("RAILMJ_DEBUG", raising=False)
+    rc, err = run(ZeroDivisionError("float division by zero"))
+    assert rc == 1 and "Traceback" not in err and err.count("\n") == 1
+    m = re.fullmatch(
+        r"railmj check-model: internal error: ZeroDivisionError: float division by zero "
+        r"\(at (\S+):(\d+); set RAILMJ_DEBUG=1 for the traceback, and please report it\)\n",
+        err,
+    )
+    assert m, err
+    # the innermost frame: the line of _failing that raised
+    assert m[1] == "test_main.py"
+    assert m[2] == str(_failing.__code__.co_firstlineno + 2)
+    monkeypatch.setenv("RAILMJ_DEBUG", "1")
+    with pytest.raises(ZeroDivisionError):
+        run(ZeroDivisionError("again"))
+
+
+def _check(name, passed):
+    return SimpleNamespace(
+        passed=passed,
+        line=lambda: f"{name}: {'ok' if passed else 'FAILED'}",
+        as_dict=lambda: {"name": name, "passed": passed},
+    )
+
+
+def test_validate_prints_its_checks_and_exits_1_when_one_fails(capsys):
+    checks = [_check("A", True), _check("B", False)]
+    assert cli_main._print_checks(checks, False, "two-mass", 2.25) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert out == ["railmj validate two-mass: 1/2 checks passed in 2.2 s", "  A: ok", "  B: FAILED"]
+    assert cli_main._print_checks(checks[:1], True, "two-mass", 0.5) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data == {
+        "validation": "two-mass",
+        "passed": True,
+        "wall_time": 0.5,
+        "checks": [{"name": "A", "passed": True}],
+    }
