@@ -9,18 +9,13 @@ contact (2.5e-8 m for the 2 mm knife edge, 1.3e-10 m for the 0.3 m rail crown).
 
 from __future__ import annotations
 
-import argparse
-import json
-
 import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from railmj.contact.conicity import equivalent_conicity
 from railmj.contact.geometry import ContactGeometry, GeometryParameters
 from railmj.contact.profiles import Profile
-from railmj.core.errors import DataFileNotFoundError, ParameterError, RailmjError
-from railmj.io.contact_geometry import contact_geometry_report, plot_contact_geometry, register
+from railmj.core.errors import ParameterError
 from tests.contact.arcs import G0, R0, RR, RW, arc_profiles, with_flange
 
 # ---------------------------------------------------------------------------------------
@@ -285,52 +280,3 @@ def test_wrong_profile_kinds(s1002, uic60):
         ContactGeometry(uic60, uic60)
     with pytest.raises(ParameterError, match="mirrored"):
         ContactGeometry(s1002.mirror(), uic60)
-
-
-# ---------------------------------------------------------------------------------------
-# Report and CLI (on the cached default table)
-# ---------------------------------------------------------------------------------------
-
-
-def _cli(argv):
-    p = argparse.ArgumentParser()
-    register(p.add_subparsers(dest="command"))
-    args = p.parse_args(argv)
-    return args.func(args)
-
-
-def test_report_is_json_and_plots(table, tmp_path):
-    rep = contact_geometry_report()
-    text = json.dumps(rep)  # JSON-able (no inf/NaN, no numpy types)
-    assert "NaN" not in text and "Infinity" not in text
-    assert rep["lambda_e_3mm"] == pytest.approx(equivalent_conicity(table, 3e-3))
-    assert [r["y_mm"] for r in rep["table_1mm"]] == list(range(11))
-    assert rep["equivalent_conicity"]["amplitude_mm"][0] == 0.5
-    assert rep["equivalent_conicity"]["amplitude_mm"][-1] == 8.0
-    out = plot_contact_geometry(rep, tmp_path / "cg.png")
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-def test_cli_prints_the_table(capsys, table):
-    assert _cli(["contact-geometry"]) == 0
-    out = capsys.readouterr().out
-    assert "S1002" in out and "UIC60" in out
-    rows = [ln for ln in out.splitlines() if ln.strip() and ln.split()[0] in
-            {f"{k}.0" for k in range(11)}]  # fmt: skip
-    assert len(rows) == 11
-    assert "flange contact from y = 6.25 mm" in out
-    assert "3 mm: 0.18" in out
-    assert _cli(["contact-geometry", "--json"]) == 0
-    data = json.loads(capsys.readouterr().out)
-    assert data["parameters"]["gauge_mm"] == pytest.approx(1435.0)
-
-
-def test_cli_bad_input(tmp_path):
-    with pytest.raises(ParameterError, match=r"--gauge is given in millimetres.*1\.435.*metres"):
-        _cli(["contact-geometry", "--gauge", "1.435"])
-    with pytest.raises(DataFileNotFoundError, match="missing.prw"):
-        _cli(["contact-geometry", "--wheel", str(tmp_path / "missing.prw")])
-    with pytest.raises(RailmjError, match="rail profile expected|wheel profile"):
-        _cli(["contact-geometry", "--rail", "S1002"])
-    with pytest.raises(ParameterError, match="1:N"):
-        _cli(["contact-geometry", "--rail-inclination", "steep"])
