@@ -20,8 +20,8 @@ from railmj.contact.shipped_profiles import shipped_profile
 from railmj.contact.tabulation import contact_table
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import SimulationError
-from railmj.sim.native import contact_forces as native_contact_forces
 from railmj.run.simulate import prepare_run, run_prepared
+from railmj.sim.native import contact_forces as native_contact_forces
 from railmj.vehicles import load_vehicle_params
 from tests.clihelp import railmj
 from tests.contact.arcs import arc_profiles
