@@ -24,26 +24,13 @@ else:  # pragma: no cover
 __all__ = ["apply_overrides", "check_keys", "deep_merge", "load_toml", "parse_set", "to_toml"]
 
 
-_TOML_CACHE: dict[tuple, dict] = {}
-
-
 def load_toml(path: str | Path, what: str = "config file") -> dict[str, Any]:
     """Read a TOML file; a missing path, a folder or an unreadable file ->
     DataFileNotFoundError, bad TOML or not UTF-8 -> ConfigError (``what`` names the
-    file in the message).
-
-    A file read before and unchanged since (same size and modification time) is served
-    from memory (a copy): an optimiser resolves the same vehicle file for every
-    candidate.
-    """
+    file in the message)."""
     from railmj.core.paths import input_file
 
     p = input_file(path, what)
-    st = p.stat()
-    key = (str(p), st.st_ino, st.st_size, st.st_mtime_ns)
-    cached = _TOML_CACHE.get(key)
-    if cached is not None:
-        return tree_copy(cached)
     try:
         with p.open("rb") as f:
             data = tomllib.load(f)
@@ -53,9 +40,6 @@ def load_toml(path: str | Path, what: str = "config file") -> dict[str, Any]:
         raise ConfigError(f"{what} {str(p)!r} is not UTF-8 text: {exc}") from None
     except OSError as exc:
         raise DataFileNotFoundError(f"{what} {str(p)!r} cannot be read: {exc}") from None
-    if len(_TOML_CACHE) > 64:
-        _TOML_CACHE.clear()
-    _TOML_CACHE[key] = tree_copy(data)
     return data
 
 

@@ -130,23 +130,16 @@ def _check_points(table: Any) -> dict:
 
 
 def _model_names(path: Path) -> tuple[set, set]:
-    """Body and joint names of an MJCF file (parsed, not compiled; cached while the
-    file is unchanged)."""
-    st = path.stat()
-    return _model_names_cached(str(path), st.st_mtime_ns, st.st_size)
-
-
-@functools.lru_cache(maxsize=16)
-def _model_names_cached(path: str, mtime: int, size: int) -> tuple[set, set]:
+    """Body and joint names of an MJCF file (parsed, not compiled)."""
     import mujoco
 
     from railmj.core.errors import ModelError
 
     try:
-        spec = mujoco.MjSpec.from_file(path)
+        spec = mujoco.MjSpec.from_file(str(path))
     except ValueError as exc:
         raise ModelError(
-            f"vehicle.model {path!r} is not a valid MJCF model: " + " ".join(str(exc).split())
+            f"vehicle.model {str(path)!r} is not a valid MJCF model: " + " ".join(str(exc).split())
         ) from None
     return {b.name for b in spec.bodies}, {j.name for j in spec.joints}
 
