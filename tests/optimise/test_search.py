@@ -41,7 +41,9 @@ def test_constrained_search_is_feasible_when_rechecked(tmp_path):
     job = {
         "job": {"name": "min Kx", "method": "frequency", "objective": "element"},
         "objective": {"parameter": "longitudinal.Kx"},
-        "base": BASE,
+        # the ride on the track's realisation, as the re-check below measures it (a job
+        # that constrains the ride takes the PSD's expected RMS by default)
+        "base": {**BASE, "ride": {"measure": "realisation"}},
         "constraints": {"grid": grid},
         "cma": {"popsize": 6, "sigma0": 0.3, "seed": 2, "max_evals": 90},
         "search": [

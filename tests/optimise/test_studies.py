@@ -235,6 +235,9 @@ def test_element_objective_minimises_kbx_while_the_constraints_hold(tmp_path):
     grid = {"speeds": [22.4, 33.5], "conicities": [0.3, 0.5], "max_ratio": [[1.1, 1.1], [1.1, 1.0]]}
     stab = {"up_to_speed": UP_TO, "conicities": [0.3, 0.5], "step": 10.0}
     job = pys_job({"grid": grid, "stability": stab}, max_evals=72)
+    # the ride on the track's realisation, as the fresh runs below measure it (a job
+    # that constrains the ride takes the PSD's expected RMS by default)
+    job["base"] = {**job["base"], "ride": {"measure": "realisation"}}
     job["assess"] = {"stability": {"kind": "stability", "up_to_speed": UP_TO,
                                    "conicities": [0.3, 0.5]}}  # fmt: skip
     s = run_job(job, tmp_path, workers=1, log=quiet, replay=False)
