@@ -58,6 +58,7 @@ def _print_summary(summary: dict, out=sys.stdout) -> None:
         f"(Wd {summary[RMS_LATERAL_ACCEL_WD]:.5f})",
         file=out,
     )
+    _print_ride_statistics(summary, out)
     for name, p in summary["points"].items():
         vert = f"  a_z RMS {p[POINT_RMS_A_Z]:.5f}" if p[POINT_RMS_A_Z] else ""
         print(
@@ -74,6 +75,28 @@ def _print_summary(summary: dict, out=sys.stdout) -> None:
         )
 
 
+def _print_ride_statistics(summary: dict, out) -> None:
+    """The shares of the track components and an ensemble's statistics, where a run
+    (the frequency method) has them."""
+    from railmj.core.keys import RIDE_ENSEMBLE, RIDE_SHARES, RIDE_SHARES_PSD, SHARE_CROSS
+
+    for key, what in ((RIDE_SHARES, "realisation"), (RIDE_SHARES_PSD, "PSD")):
+        if key in summary:
+            sh = summary[key]
+            parts = ", ".join(f"{c} {100 * v:.1f} %" for c, v in sh.items() if c != SHARE_CROSS)
+            cross = sum(sh.get(SHARE_CROSS, {}).values())
+            more = f", cross terms {100 * cross:+.1f} %" if SHARE_CROSS in sh else ""
+            print(f"  shares of the mean square ({what}): {parts}{more}", file=out)
+    e = summary.get(RIDE_ENSEMBLE)
+    if e:
+        print(
+            f"  ensemble of {len(e['seeds'])} realisations: mean {e['mean']:.5f}, std "
+            f"{e['std']:.5f}, min..max {e['min']:.5f}..{e['max']:.5f} m/s^2 (worst: seed "
+            f"{e['worst_seed']})",
+            file=out,
+        )
+
+
 def _execute(cfg: dict, args) -> int:
     """A run (time or frequency domain) with its outputs: the config and every output
     path are checked, and the ``--out`` folder taken, before anything runs; the folder
@@ -86,6 +109,11 @@ def _execute(cfg: dict, args) -> int:
 
     method = getattr(args, "method", "time")
     rc = resolve_config(cfg)
+    if method == "time" and rc.ride["measure"] != "realisation":
+        raise ConfigError(
+            f"ride.measure = {rc.ride['measure']!r}: a time-domain run is one realisation; "
+            "the PSD and an ensemble's statistics need --method frequency"
+        )
     args.rerun = args.rerun or rc.output.get("rerun")
     if args.rerun:
         if method == "frequency":

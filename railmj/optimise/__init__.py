@@ -10,6 +10,13 @@ method and the CMA-ES options::
     objective = "rms"             # rms | P | element | weighted | target_frf
     [base]                        # a run config (railmj run): vehicle, track, simulation
     ...
+    [base.ride]                   # the ride measure of the objective and the grid:
+    measure = "psd"               # realisation | psd (expected over the track's PSDs,
+                                  # frequency method) | ensemble (several realisations);
+                                  # default psd for a job with [constraints.grid], the
+                                  # frequency method and a random track, else realisation
+    # seeds = [1, 2, 3]           # ensemble: the track's seeds, or realisations = N
+    # statistic = "mean"          # ensemble: mean | worst, what the search takes
     [[search]]
     name = "Ly4"
     layout = "Ly4"                # sets vehicle.suspension.lateral.layout
@@ -63,6 +70,14 @@ with the reason in the history; they never stop the job. Constraints go to pycma
 ``tell(X, F, constraints_values=G)`` (``G <= 0`` feasible); the result is the best
 *feasible* design over all evaluations; ``summary.json`` gives each best design's
 constraint values by name and the *binding* one (least margin).
+
+**Ride measure.** ``[base.ride]`` (the run config's ``[ride]``, checked by
+:func:`railmj.sim.runconfig.check_ride`, against the job by
+:func:`railmj.optimise.specs._ride_spec`) decides what ``rms_lateral_accel`` is for the
+objective and the constraint grid, references included: the realisation's RMS over the
+run's window, the PSD's expected RMS, or an ensemble's mean or worst member. ``psd``
+needs the frequency method and tracks with a PSD; the objective ``weighted`` takes the
+realisation. A pin to ``realisation`` leaves the job as without it (same digest).
 
 **Sweeps.** ``[sweep]`` maps vehicle values (the paths and units of search
 parameters, or the settings in ``_VEHICLE_CHOICES`` such as ``contact.creep``, which
