@@ -146,3 +146,20 @@ def test_measured_example_time_and_frequency_agree():
     # the time-domain run starts from rest; after the 10 s settle what is left of the
     # start-up transient and the record's periodic wrap-around are well under 2 %
     assert f["rms_lateral_accel"] == pytest.approx(t["rms_lateral_accel"], rel=0.02)
+
+
+def test_run_prints_the_ride_statistics_and_refuses_them_in_the_time_domain(capsys):
+    """``railmj run``: a frequency run prints the components' shares (realisation and
+    PSD) and an ensemble's statistics; a time-domain run, one realisation, refuses a
+    ride measure other than it (exit 2, the field and value named)."""
+    from railmj.cli.main import main
+
+    ens = ["--set", 'ride.measure="ensemble"', "--set", "ride.realisations=2"]
+    assert main(["run", "examples/ride.toml", *SHORT, *ens, "--method", "frequency"]) == 0
+    out = capsys.readouterr().out
+    assert "shares of the mean square (realisation): lateral 100.0 %" in out
+    assert "shares of the mean square (PSD): lateral 100.0 %" in out
+    assert "ensemble of 2 realisations: mean" in out and "(worst: seed" in out
+    assert main(["run", "examples/ride.toml", *SHORT, "--set", 'ride.measure="psd"']) == 2
+    err = capsys.readouterr().err
+    assert "ride.measure = 'psd': a time-domain run is one realisation" in err

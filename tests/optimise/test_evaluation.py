@@ -79,3 +79,27 @@ def test_an_ensemble_of_one_evaluates_as_the_realisation_bit_for_bit():
     psd = evaluate(_task({**base, "ride": {"measure": "psd"}}, [[0.02]]))
     assert psd["objective"] != today["objective"]
     assert psd["objective"] == pytest.approx(_psd_ride(base), rel=2e-5)
+
+
+def _time_task(cfg):
+    return {"config": cfg, "x": [], "objective": {"kind": "rms"}, "method": "time",
+            "constraints": {}, "reference": {}, "n_constraints": 0}  # fmt: skip
+
+
+def test_a_time_domain_ensemble_runs_each_member():
+    """The time method's ensemble: each seed a run of its own; the objective is the
+    members' mean (or the worst), each member the single run of that seed, bit for bit;
+    a population (evaluate_many) gives the same."""
+    from railmj.optimise import evaluate_many
+
+    base = {
+        "track": {"kind": "random", "seed": 1, "length": 300.0},
+        "simulation": {"speed": 31.0, "duration": 4.0, "settle": 1.0},
+    }
+    single = [evaluate(_time_task({**base, "track": {**base["track"], "seed": s}})) for s in (1, 2)]
+    ens = {**base, "ride": {"measure": "ensemble", "seeds": [1, 2]}}
+    mean = evaluate(_time_task(ens))
+    assert mean["objective"] == np.mean([r["objective"] for r in single])
+    worst = {**base, "ride": {"measure": "ensemble", "seeds": [1, 2], "statistic": "worst"}}
+    assert evaluate(_time_task(worst))["objective"] == max(r["objective"] for r in single)
+    assert evaluate_many([_time_task(ens)])[0]["objective"] == mean["objective"]
