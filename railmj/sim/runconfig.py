@@ -161,7 +161,7 @@ class RunConfig:
     def ride(self) -> dict:
         """The ride measure (``[ride]`` with its defaults): ``measure``, ``statistic``
         and, for an ensemble, ``seeds``."""
-        return self.ride_table or {"measure": "realisation", "statistic": "mean"}
+        return {"measure": "realisation", "statistic": "mean", **(self.ride_table or {})}
 
     def to_dict(self) -> dict:
         """The config as run, re-runnable (``config.toml`` of ``--out``)."""
@@ -281,9 +281,10 @@ def resolve_config(config: Mapping | RunConfig) -> RunConfig:
 
 
 def check_ride(table: Any, track: Mapping) -> dict:
-    """The ``[ride]`` table checked against itself and the run's ``track`` table, its
-    defaults filled; an ensemble's ``realisations`` turned into its ``seeds`` (the
-    track's seed and the next ones, so that an ensemble of one is the track itself)."""
+    """The ``[ride]`` table checked against itself and the run's ``track`` table: the
+    measure alone, or an ensemble's measure, statistic and ``seeds`` (``realisations``
+    turned into the track's seed and the next ones, so that an ensemble of one is the
+    track itself). Checking its result again gives it back (:meth:`RunConfig.with_changes`)."""
     ride = validate(table, RIDE_SCHEMA, "ride.")
     measure = ride["measure"]
     given = [k for k in ("seeds", "realisations") if k in ride]
@@ -293,7 +294,7 @@ def check_ride(table: Any, track: Mapping) -> dict:
             raise ConfigError(
                 f"ride.{extra[0]} is for ride.measure = 'ensemble', got measure = {measure!r}"
             )
-        return ride
+        return {"measure": measure}
     if len(given) != 1:
         raise ConfigError(
             "ride.measure = 'ensemble' needs either ride.seeds (a list of the track's seeds) "

@@ -314,3 +314,24 @@ def test_with_changes_refuses_a_bad_contact_value_naming_it():
     rc = resolve_config({})
     with pytest.raises((ConfigError, ParameterError), match=r"vehicle\.contact\.conicity"):
         rc.with_changes(vehicle={"contact": {"conicity": -0.1}})
+
+
+def test_the_ride_table_is_kept_and_derived_with_the_config():
+    """``[ride]``: defaults filled only where the measure reads them, an ensemble's
+    ``realisations`` turned into the track's seed and the next ones, kept by
+    ``with_changes`` (checked again against a new track) and written by ``to_dict``."""
+    rc = resolve_config({"track": {"kind": "erri-low", "seed": 4}, "ride": {"measure": "psd"}})
+    assert rc.ride == {"measure": "psd", "statistic": "mean"}
+    assert rc.with_changes(track={"kind": "random", "seed": 2}).ride_table == {"measure": "psd"}
+    assert rc.to_dict()["ride"] == {"measure": "psd"}
+    ens = resolve_config(
+        {
+            "track": {"kind": "erri-low", "seed": 4},
+            "ride": {"measure": "ensemble", "realisations": 3},
+        }
+    )
+    assert ens.ride == {"measure": "ensemble", "statistic": "mean", "seeds": [4, 5, 6]}
+    assert ens.with_changes(track={"kind": "random", "seed": 9}).ride["seeds"] == [4, 5, 6]
+    assert resolve_config(ens.to_dict()).ride == ens.ride
+    assert "ride" not in resolve_config({}).to_dict()
+    assert resolve_config({}).ride["measure"] == "realisation"
