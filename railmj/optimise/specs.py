@@ -258,16 +258,17 @@ def _ride_spec(
 ) -> dict:
     """The base config with the job's ride measure (``[base.ride]``, see
     :mod:`railmj.optimise`): as given, or by default the PSD for a job that constrains
-    the ride (``constraints.grid``) by the frequency method on a track with a PSD, else
-    the realisation; checked against the method, the objective and the tracks."""
+    the ride (``constraints.grid``) by the frequency method on a track with a PSD (its
+    objective not ``weighted``, which takes one run's T-gamma), else the realisation;
+    checked against the method, the objective and the tracks."""
     from railmj.sim.runconfig import resolve_config
     from railmj.track import make_track
 
-    ride = resolve_config(base).ride
-    measure = ride["measure"]
+    rc = resolve_config(base)
+    measure = rc.ride["measure"]
     if "ride" not in base:
-        if "grid" in constraints and method == "frequency":
-            if make_track(resolve_config(base).track).has_psd:
+        if "grid" in constraints and method == "frequency" and kind != "weighted":
+            if make_track(rc.track).has_psd:
                 return {**base, "ride": {"measure": "psd"}}
         return base
     if dict(base["ride"]) == {"measure": "realisation"}:

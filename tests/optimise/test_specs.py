@@ -91,7 +91,7 @@ def test_a_bad_ride_setting_exits_2(tmp_path):
     job.write_text(
         '[job]\nmethod = "frequency"\nobjective = "rms"\n'
         '[base.track]\nkind = "random"\nlength = 600.0\n'
-        '[base.simulation]\nduration = 15.0\nsettle = 2.0\n'
+        "[base.simulation]\nduration = 15.0\nsettle = 2.0\n"
         '[base.ride]\nmeasure = "ensemble"\nrealisations = 5000\n'
         '[[search]]\nlayout = "Ly2"\n'
         '[search.parameters]\n"lateral.c" = {min = 1e3, max = 1e5, unit = "N s/m"}\n'
@@ -101,3 +101,9 @@ def test_a_bad_ride_setting_exits_2(tmp_path):
     assert r.returncode == 2, r.stderr
     assert "ride.realisations must be an integer in [1, 1000] [-], got 5000" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_a_weighted_job_keeps_the_realisation_by_default():
+    job = _job(constraints={"grid": _GRID}, objective="weighted")
+    job["objective"] = {"terms": {"rms": 1.0, "tgamma": 0.1}}
+    assert "ride" not in load_job(job).base
