@@ -14,7 +14,8 @@ method and the CMA-ES options::
     measure = "psd"               # realisation | psd (expected over the track's PSDs,
                                   # frequency method) | ensemble (several realisations);
                                   # default psd for a job with [constraints.grid], the
-                                  # frequency method and a random track, else realisation
+                                  # frequency method and a random track (objective
+                                  # not weighted), else realisation
     # seeds = [1, 2, 3]           # ensemble: the track's seeds, or realisations = N
     # statistic = "mean"          # ensemble: mean | worst, what the search takes
     [[search]]
