@@ -180,3 +180,23 @@ def test_psd_ride_measure_agrees_with_psd_rms():
     run = frequency_run(_ERRI)
     assert psd["rms_lateral_accel"] == pytest.approx(run["rms_lateral_accel_psd"], rel=2e-5)
     assert psd["ride_shares_psd"] == pytest.approx(run["ride_shares_psd"], rel=1e-4, abs=1e-12)
+
+
+def test_the_psd_grid_resolves_a_lightly_damped_mode():
+    """At 55 m/s the two-axle vehicle's least damped mode (damping ratio 0.004, 6.6 Hz)
+    lies in the band: the ride measure's grid is refined for it (its step in log
+    frequency a quarter of the damping ratio) and its mean square agrees with a
+    100 000-point integral to 1e-5, where a fixed 400-point grid is 4 % off."""
+    from railmj.analysis.frequency import psd_mean_squares, psd_rms
+    from railmj.analysis.linear import linearise, vehicle_at
+    from railmj.sim.runconfig import resolve_config
+    from railmj.track import make_track
+
+    rc = resolve_config(_ERRI)
+    veh = vehicle_at(rc.vehicle, 55.0, data_dir=rc.data_dir)
+    lin, track = linearise(veh, outputs=["a_y@cog"]), make_track(rc.track)
+    assert 0 < lin.least_damped().damping_ratio < 0.01
+    ms = float(sum(psd_mean_squares(lin, track, ["a_y@cog"]).values())[0])
+    dense = psd_rms(lin, track, "a_y@cog", npts=100_000) ** 2
+    assert ms == pytest.approx(dense, rel=1e-5)
+    assert abs(psd_rms(lin, track, "a_y@cog", npts=400) ** 2 / dense - 1) > 0.01
