@@ -52,8 +52,8 @@ import scipy.fft
 from railmj.analysis.frequency import ride_evaluation
 from railmj.analysis.linear import linearise, vehicle_at
 from railmj.core.tables import load_toml
-from railmj.sim.runconfig import resolve_config
 from railmj.run.simulate import prepare_run, run_prepared
+from railmj.sim.runconfig import resolve_config
 from railmj.track import make_track
 
 ROOT = Path(__file__).resolve().parents[1]

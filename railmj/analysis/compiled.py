@@ -14,7 +14,8 @@ import threading
 from collections.abc import Mapping
 from pathlib import Path
 
-from railmj.core.errors import RailmjError, check_positive
+from railmj.core.errors import RailmjError
+from railmj.core.schema import check_positive
 from railmj.core.tables import tree_copy
 from railmj.vehicles import build_vehicle
 from railmj.vehicles.base import Vehicle

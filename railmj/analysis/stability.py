@@ -14,7 +14,8 @@ from railmj.analysis.compiled import vehicle_at
 from railmj.analysis.linearisation import linearise
 from railmj.analysis.statespace import Mode
 from railmj.core.constants import NEUTRAL_RATE
-from railmj.core.errors import ParameterError, check_positive
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_positive
 
 __all__ = ["CriticalSpeed", "critical_speed", "least_damped"]
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
-from railmj.core.errors import ParameterError, check_positive
-from railmj.core.schema import check_nu, check_positive_array, scalar_out
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_nu, check_positive, check_positive_array, scalar_out
 
 __all__ = [
     "hertz_coefficients",

@@ -22,8 +22,14 @@ from railmj.contact.coefficients import (
     seed_creep_coefficients,
 )
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
-from railmj.core.errors import ConfigError, ParameterError, check_positive
-from railmj.core.schema import check_in_range, check_mu, check_nu, check_positive_array
+from railmj.core.errors import ConfigError, ParameterError
+from railmj.core.schema import (
+    check_in_range,
+    check_mu,
+    check_nu,
+    check_positive,
+    check_positive_array,
+)
 
 # Below this normal load [N] a wheel is treated as unloaded (lifted): saturating laws
 # then return ~0 instead of dividing by zero.

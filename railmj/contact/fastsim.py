@@ -47,8 +47,8 @@ import numpy as np
 from railmj.contact.coefficients import hertz_ellipse, kalker_coefficients
 from railmj.contact.creep import CreepLaw
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
-from railmj.core.errors import ParameterError, check_positive
-from railmj.core.schema import check_mu, check_positive_array, scalar_out
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_mu, check_positive, check_positive_array, scalar_out
 
 __all__ = [
     "DEFAULT_NX",

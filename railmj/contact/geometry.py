@@ -47,7 +47,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from railmj.contact.profiles import Profile
-from railmj.core.errors import ParameterError, check_finite
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_finite
 
 __all__ = [
     "GeometryParameters",

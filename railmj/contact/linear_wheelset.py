@@ -35,8 +35,8 @@ import numpy as np
 
 from railmj.contact.creep import CreepLaw, JohnsonVermeulen, LinearCreep
 from railmj.core.constants import FLANGE_CLEARANCE, FLANGE_STIFFNESS, MU
-from railmj.core.errors import ParameterError, check_positive
-from railmj.core.schema import check_finite_array, check_positive_array, scalar_out
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_finite_array, check_positive, check_positive_array, scalar_out
 
 __all__ = [
     "LinearWheelset",

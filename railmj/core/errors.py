@@ -51,26 +51,6 @@ class OutputError(RailmjError, OSError):
     folder another railmj process is writing)."""
 
 
-def check_finite(name: str, value: float, unit: str) -> float:
-    """Return ``float(value)`` or raise :class:`ParameterError` if it is not finite."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number [{unit}], got {value!r}") from None
-    if v != v or v in (float("inf"), float("-inf")):
-        raise ParameterError(f"{name} must be finite [{unit}], got {value!r}")
-    return v
-
-
-def check_positive(name: str, value: float, unit: str, *, allow_zero: bool = False) -> float:
-    """Return ``float(value)`` if it is finite and > 0 (or >= 0), else raise."""
-    v = check_finite(name, value, unit)
-    if v < 0 or (v == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ParameterError(f"{name} must be {bound} [{unit}], got {value!r} {unit}")
-    return v
-
-
 def check_finite_tree(tree, what: str, _path: str = "") -> None:
     """Raise :class:`SimulationError` naming the first non-finite number in ``tree``
     (nested dicts, lists and numbers, e.g. a run's summary); ``None`` is allowed."""

@@ -23,13 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from railmj.core.constants import MU_MAX
-from railmj.core.errors import (
-    ConfigError,
-    ParameterError,
-    TrackError,
-    check_finite,
-    check_positive,
-)
+from railmj.core.errors import ConfigError, ParameterError, TrackError
 
 __all__ = [
     "ANY",
@@ -48,10 +42,10 @@ __all__ = [
     "check_keys",
     "check_kind_keys",
     "check_mu",
-    "check_number",
+    "check_finite",
     "check_nu",
     "check_positive_array",
-    "check_positive_number",
+    "check_positive",
     "cli_type",
     "is_number",
     "scalar_out",
@@ -347,29 +341,37 @@ def check_kind_keys(
 # -- single values: arguments of constructors and functions -----------------------------
 
 
+def _scalar(value: Any) -> Any:
+    """A NumPy scalar or 0-d array as the Python number :class:`Num` and :class:`Int`
+    check (anything else unchanged: a string or a bool is refused there)."""
+    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):
+        return value.item()
+    return value
+
+
+def _checked(spec: Num | Int, name: str, value: Any):
+    # a single value is a value of the one validation layer, with ParameterError for a
+    # function's argument (a config's wrong type is a ConfigError, its wrong value a
+    # ParameterError already)
+    try:
+        return spec.check(name, _scalar(value))
+    except ConfigError as exc:
+        raise ParameterError(str(exc)) from None
+
+
 def check_int(name: str, value: Any, *, minimum: int) -> int:
-    """Return ``value`` as int if it is an integer (numpy's too) >= ``minimum``, else
-    raise."""
-    import numpy as np
-
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    if value < minimum:
-        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+    """``value`` (an integer, NumPy's too) as int if it is >= ``minimum``, else raise."""
+    return _checked(Int(lo=minimum), name, value)
 
 
-def check_number(name: str, value: Any, unit: str) -> float:
-    """Return a finite float, rejecting bools and strings (which ``float`` would take)."""
-    if isinstance(value, (bool, str, bytes)):
-        raise ParameterError(f"{name} must be a number [{unit}], got {value!r}")
-    return check_finite(name, value, unit)
+def check_finite(name: str, value: Any, unit: str) -> float:
+    """``value`` as a finite float (NumPy scalars too; bools and strings are refused)."""
+    return _checked(Num(unit), name, value)
 
 
-def check_positive_number(name: str, value: Any, unit: str, *, allow_zero: bool = False) -> float:
-    """Like :func:`railmj.core.errors.check_positive`, also rejecting bools and strings."""
-    check_number(name, value, unit)
-    return check_positive(name, value, unit, allow_zero=allow_zero)
+def check_positive(name: str, value: Any, unit: str, *, allow_zero: bool = False) -> float:
+    """``value`` as a finite float > 0 (or >= 0), else raise."""
+    return _checked(Num(unit, lo=0.0, lo_open=not allow_zero), name, value)
 
 
 def check_positive_array(name: str, value: Any, unit: str, *, allow_zero: bool = False):
@@ -408,14 +410,7 @@ def check_finite_array(name: str, value: Any, unit: str):
 
 def check_in_range(name: str, value: Any, unit: str, low: float, high: float, *, open_low=True):
     """Scalar ``value`` in ``(low, high]`` (or ``[low, high]``), else ParameterError."""
-    v = check_finite(name, value, unit)
-    lo_ok = v > low if open_low else v >= low
-    if not (lo_ok and v <= high):
-        bracket = "(" if open_low else "["
-        raise ParameterError(
-            f"{name} must be in {bracket}{low}, {high}] [{unit}], got {value!r} {unit}"
-        )
-    return v
+    return _checked(Num(unit, lo=low, hi=high, lo_open=open_low), name, value)
 
 
 def check_mu(value: Any, name: str = "mu") -> float:
@@ -425,10 +420,7 @@ def check_mu(value: Any, name: str = "mu") -> float:
 
 def check_nu(value: Any) -> float:
     """A Poisson's ratio in ``[0, 0.5)`` [-]."""
-    v = check_finite("nu", value, "-")
-    if not 0.0 <= v < 0.5:
-        raise ParameterError(f"nu must be in [0, 0.5) [-], got {value!r}")
-    return v
+    return _checked(Num("-", lo=0.0, hi=0.5, hi_open=True), "nu", value)
 
 
 def scalar_out(x):

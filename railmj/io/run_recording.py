@@ -42,7 +42,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from railmj.core.errors import ConfigError, ParameterError, check_positive
+from railmj.core.errors import ConfigError, ParameterError
+from railmj.core.schema import check_positive
 from railmj.io.recording import BodyTrace, run_part, write_recording
 from railmj.run.simulate import RunResult
 from railmj.track import Track, make_track

@@ -36,7 +36,8 @@ import mujoco
 import numpy as np
 
 from railmj.core.constants import FLYWHEEL_RADIUS
-from railmj.core.errors import ModelError, NetworkError, ParameterError, check_positive
+from railmj.core.errors import ModelError, NetworkError, ParameterError
+from railmj.core.schema import check_positive
 from railmj.networks.network import Network, PortModel
 
 __all__ = [

@@ -15,7 +15,7 @@ import numpy as np
 
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import ParameterError, TrackError
-from railmj.core.schema import check_kind_keys, check_number, check_positive_number
+from railmj.core.schema import check_finite, check_kind_keys, check_positive
 
 from .base import Track, TrackSample, keyword_factory
 
@@ -31,8 +31,8 @@ def cant_angle(height: float, track_width: float = TRACK_WIDTH) -> float:
     >>> round(cant_angle(0.100), 6)  # 100 mm over 1.5 m
     0.066716
     """
-    height = check_number("height", height, "m")
-    track_width = check_positive_number("track_width", track_width, "m")
+    height = check_finite("height", height, "m")
+    track_width = check_positive("track_width", track_width, "m")
     if abs(height) >= track_width:
         raise ParameterError(
             f"height must be below track_width = {track_width!r} m, got {height!r} m"
@@ -58,8 +58,8 @@ def cant_deficiency(
     cant : float
         Applied cant [rad].
     """
-    v = check_number("speed", speed, "m/s")
-    r = check_number("radius", radius, "m")
+    v = check_finite("speed", speed, "m/s")
+    r = check_finite("radius", radius, "m")
     if r == 0:
         raise ParameterError("radius must be nonzero [m], got 0 m")
     return track_width * (v * v / (gravity * abs(r)) - math.sin(cant))
@@ -106,24 +106,20 @@ class Curve(Track):
         transition_out: float,
         straight_out: float = 0.0,
     ) -> None:
-        self.radius = check_number("curve.radius", radius, "m")
+        self.radius = check_finite("curve.radius", radius, "m")
         if self.radius == 0:
             raise ParameterError("curve.radius must be nonzero [m] (sign = direction), got 0 m")
-        self.cant = check_positive_number("curve.cant", cant, "rad", allow_zero=True)
+        self.cant = check_positive("curve.cant", cant, "rad", allow_zero=True)
         if self.cant >= _MAX_CANT:
             raise ParameterError(
                 f"curve.cant must be < {_MAX_CANT} [rad], got {cant!r} rad "
                 "(for a height in m use cant_angle)"
             )
-        self.straight_in = check_positive_number(
-            "curve.straight_in", straight_in, "m", allow_zero=True
-        )
-        self.transition_in = check_positive_number("curve.transition_in", transition_in, "m")
-        self.steady = check_positive_number("curve.steady", steady, "m", allow_zero=True)
-        self.transition_out = check_positive_number("curve.transition_out", transition_out, "m")
-        self.straight_out = check_positive_number(
-            "curve.straight_out", straight_out, "m", allow_zero=True
-        )
+        self.straight_in = check_positive("curve.straight_in", straight_in, "m", allow_zero=True)
+        self.transition_in = check_positive("curve.transition_in", transition_in, "m")
+        self.steady = check_positive("curve.steady", steady, "m", allow_zero=True)
+        self.transition_out = check_positive("curve.transition_out", transition_out, "m")
+        self.straight_out = check_positive("curve.straight_out", straight_out, "m", allow_zero=True)
         a = self.straight_in
         b = a + self.transition_in
         c = b + self.steady
@@ -145,7 +141,7 @@ class Curve(Track):
         ``times`` is ``[straight_in, transition_in, steady, transition_out]`` with an
         optional fifth ``straight_out``; each length is ``speed × time``.
         """
-        v = check_positive_number("curve.speed", speed, "m/s")
+        v = check_positive("curve.speed", speed, "m/s")
         if isinstance(times, (str, bytes, Mapping)) or not isinstance(times, Sequence):
             raise TrackError(f"curve.times must be a list of 4 or 5 durations [s], got {times!r}")
         if len(times) not in (4, 5):
@@ -156,7 +152,7 @@ class Curve(Track):
             )
         names = ("straight_in", "transition_in", "steady", "transition_out", "straight_out")
         lengths = {
-            n: v * check_positive_number(f"curve.times[{i}] ({n})", t, "s", allow_zero=True)
+            n: v * check_positive(f"curve.times[{i}] ({n})", t, "s", allow_zero=True)
             for i, (n, t) in enumerate(zip(names, times, strict=False))
         }
         return cls(radius=radius, cant=cant, **lengths)
@@ -240,13 +236,13 @@ class Kink(Track):
     kind = "kink"
 
     def __init__(self, *, amplitude: float, start: float, length: float) -> None:
-        self.amplitude = check_number("kink.amplitude", amplitude, "m")
+        self.amplitude = check_finite("kink.amplitude", amplitude, "m")
         if abs(self.amplitude) >= _MAX_KINK:
             raise ParameterError(
                 f"kink.amplitude must be below {_MAX_KINK} m in magnitude [m], got {amplitude!r} m"
             )
-        self.start = check_number("kink.start", start, "m")
-        self.length = check_positive_number("kink.length", length, "m")
+        self.start = check_finite("kink.start", start, "m")
+        self.length = check_positive("kink.length", length, "m")
         half = self.length / 2.0
         slope = self.amplitude / half
         self._knots = np.array([self.start, self.start + half, self.start + self.length])

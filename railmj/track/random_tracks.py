@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from railmj.core.errors import ParameterError, ResourceError, TrackError
-from railmj.core.schema import check_int, check_positive_number
+from railmj.core.schema import check_int, check_positive
 
 from .base import GridTrack, TrackSample
 from .spectra import (
@@ -251,7 +251,7 @@ class SpectralTrack(GridTrack):
             spectrum = SPECTRA[spectrum]()
         self.spectrum = spectrum
         self.kind = kind = spectrum.name
-        self.length = check_positive_number(f"{kind}.length", length, "m")
+        self.length = check_positive(f"{kind}.length", length, "m")
         self.seed = check_int(f"{kind}.seed", seed, minimum=0)
         self.band = check_band(wavelength_min, wavelength_max, kind)
         if self.length < self.band[1]:
@@ -275,7 +275,7 @@ class SpectralTrack(GridTrack):
         self.n_harmonics = n_harmonics
         lam_min = self.band[0]
         if grid_step is not None:
-            step = check_positive_number(f"{kind}.grid_step", grid_step, "m")
+            step = check_positive(f"{kind}.grid_step", grid_step, "m")
             if step > lam_min * MAX_GRID_FRACTION:
                 raise ParameterError(
                     f"{kind}.grid_step must be <= wavelength_min/8 = "
@@ -417,8 +417,8 @@ class RandomTrack(SpectralTrack):
             raise TrackError("random.h1 = true needs the key 'speed' [m/s]")
         if not h1 and speed is not None:
             raise TrackError(f"random.speed is used only with h1 = true, got speed = {speed!r} m/s")
-        al_v = check_positive_number("random.al", al, "m")
-        v = None if speed is None else check_positive_number("random.speed", speed, "m/s")
+        al_v = check_positive("random.al", al, "m")
+        v = None if speed is None else check_positive("random.speed", speed, "m/s")
         self.al, self.h1, self.speed = al_v, h1, v
         super().__init__(
             seed_spectrum(al_v, v),

@@ -26,7 +26,7 @@ from types import MappingProxyType
 import numpy as np
 
 from railmj.core.errors import ParameterError, TrackError
-from railmj.core.schema import check_positive_number
+from railmj.core.schema import check_positive
 
 PsdFunction = Callable[[np.ndarray], np.ndarray]
 
@@ -217,10 +217,10 @@ def seed_spectrum(al: float = SEED_AL, speed: float | None = None) -> Spectrum:
     it is ``|G(jVΩ)|² 2π Al / Ω²`` with ``G = s H1(s)`` (:func:`h1_shaping`), and
     the harmonic phases are shifted by ``arg G(jVΩ)``.
     """
-    al = check_positive_number("al", al, "m")
+    al = check_positive("al", al, "m")
     if speed is None:
         return Spectrum("random", MappingProxyType({"lateral": lambda w: seed_lateral_psd(w, al)}))
-    v = check_positive_number("speed", speed, "m/s")
+    v = check_positive("speed", speed, "m/s")
 
     def shaped(w: np.ndarray) -> np.ndarray:
         return np.abs(h1_shaping(v * np.asarray(w, dtype=float))) ** 2 * seed_lateral_psd(w, al)
@@ -235,8 +235,8 @@ def seed_spectrum(al: float = SEED_AL, speed: float | None = None) -> Spectrum:
 def check_band(wavelength_min: float, wavelength_max: float, name: str = "") -> tuple[float, float]:
     """Validate a wavelength band [m] and return it as floats."""
     prefix = f"{name}." if name else ""
-    lo = check_positive_number(f"{prefix}wavelength_min", wavelength_min, "m")
-    hi = check_positive_number(f"{prefix}wavelength_max", wavelength_max, "m")
+    lo = check_positive(f"{prefix}wavelength_min", wavelength_min, "m")
+    hi = check_positive(f"{prefix}wavelength_max", wavelength_max, "m")
     if not lo < hi:
         raise ParameterError(
             f"{prefix}wavelength_min must be < {prefix}wavelength_max [m], "

@@ -32,8 +32,9 @@ import numpy as np
 
 from railmj.contact.linear_wheelset import LinearWheelset
 from railmj.core.constants import GRAVITY
-from railmj.core.errors import ModelError, NetworkError, check_positive
+from railmj.core.errors import ModelError, NetworkError
 from railmj.core.paths import mjcf_path
+from railmj.core.schema import check_positive
 from railmj.networks.layouts import layout
 from railmj.networks.network import Network
 from railmj.networks.realise import (

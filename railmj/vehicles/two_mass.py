@@ -14,8 +14,9 @@ import mujoco
 import numpy as np
 
 from railmj.core.callbacks import NetworkControls, control_callback
-from railmj.core.errors import ModelError, ParameterError, check_positive
+from railmj.core.errors import ModelError, ParameterError
 from railmj.core.paths import mjcf_path
+from railmj.core.schema import check_positive
 from railmj.networks.analytic import Harmonic, LinearModel, Step
 from railmj.networks.layouts import layout
 from railmj.networks.network import Network, inerter, parallel, spring

@@ -174,7 +174,7 @@ def test_contact_patch_at_tabulated_points():
 def test_bad_input():
     with pytest.raises(ParameterError, match=r"a must be > 0 \[m\]"):
         fastsim(-1e-3, B, N, MU, 0, 0, 0)
-    with pytest.raises(ParameterError, match=r"mu must be in \(0.0, 1.5\]"):
+    with pytest.raises(ParameterError, match=r"mu must be in \(0, 1.5\]"):
         fastsim(A, B, N, 0.0, 0, 0, 0)
     with pytest.raises(ParameterError, match="nx must be an integer in \\[2, 2000\\]"):
         fastsim(A, B, N, MU, 0, 0, 0, nx=1)

@@ -1,6 +1,6 @@
 """railmj.core.errors: every error is a RailmjError and also the matching built-in type
-(the module docstring's contract); the number checks name the field, the value and the
-unit; a non-finite output anywhere in a result tree is named by its path."""
+(the module docstring's contract); a non-finite output anywhere in a result tree is
+named by its path."""
 
 from __future__ import annotations
 
@@ -29,35 +29,6 @@ def test_every_error_is_a_railmj_error_and_its_builtin(cls):
     assert issubclass(cls, E.RailmjError) and issubclass(cls, BUILTIN[cls])
     with pytest.raises(BUILTIN[cls]):
         raise cls("x")
-
-
-@pytest.mark.parametrize("v", [0, -2.5, 1e300, np.float64(3.0), "4.5"])
-def test_check_finite_returns_a_float(v):
-    got = E.check_finite("k", v, "N/m")
-    assert type(got) is float and got == float(v)
-
-
-@pytest.mark.parametrize(
-    "v,want",
-    [(math.nan, "finite"), (math.inf, "finite"), (-math.inf, "finite"), ("abc", "a number"),
-     (None, "a number"), ([1], "a number")],
-)  # fmt: skip
-def test_check_finite_refuses_naming_field_value_and_unit(v, want):
-    with pytest.raises(E.ParameterError) as info:
-        E.check_finite("suspension.k", v, "N/m")
-    msg = str(info.value)
-    assert "suspension.k" in msg and want in msg and "[N/m]" in msg and repr(v) in msg
-
-
-def test_check_positive_bounds():
-    assert E.check_positive("m", 2, "kg") == 2.0
-    assert E.check_positive("c", 0.0, "N s/m", allow_zero=True) == 0.0
-    with pytest.raises(E.ParameterError, match=r"m must be > 0 \[kg\], got 0 kg"):
-        E.check_positive("m", 0, "kg")
-    with pytest.raises(E.ParameterError, match=r"c must be >= 0 \[N s/m\], got -1.0 N s/m"):
-        E.check_positive("c", -1.0, "N s/m", allow_zero=True)
-    with pytest.raises(E.ParameterError, match="finite"):
-        E.check_positive("m", math.inf, "kg")
 
 
 def test_check_finite_tree_names_the_path_of_the_first_bad_value():

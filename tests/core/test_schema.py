@@ -8,8 +8,10 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
 import pytest
 
+from railmj.core import schema as S
 from railmj.core.errors import ConfigError, ParameterError
 from railmj.core.schema import (
     REQUIRED,
@@ -243,3 +245,45 @@ def test_list_and_table_defaults_are_fresh_copies():
     first["extra"]["x"] = 1
     assert validate({}, schema) == {"window": [], "extra": {}}
     assert schema["window"].default == [] and schema["extra"].default == {}
+
+
+@pytest.mark.parametrize("v", [0, -2.5, 1e300, np.float64(3.0), np.array(2.0), np.int64(7)])
+def test_check_finite_returns_a_float_of_numbers_numpy_s_too(v):
+    """Single values go through the same Num check as config values (a string or a bool
+    is not a number, as in a config file)."""
+    got = S.check_finite("k", v, "N/m")
+    assert type(got) is float and got == float(v)
+
+
+@pytest.mark.parametrize(
+    "v,want",
+    [(math.nan, "finite"), (math.inf, "finite"), (-math.inf, "finite"), ("abc", "a number"),
+     ("4.5", "a number"), (True, "a number"), (None, "a number"), ([1], "a number")],
+)  # fmt: skip
+def test_check_finite_refuses_naming_field_value_and_unit(v, want):
+    with pytest.raises(ParameterError) as info:
+        S.check_finite("suspension.k", v, "N/m")
+    msg = str(info.value)
+    assert "suspension.k" in msg and want in msg and "[N/m]" in msg and repr(v) in msg
+
+
+def test_check_positive_bounds():
+    assert S.check_positive("m", 2, "kg") == 2.0
+    assert S.check_positive("c", 0.0, "N s/m", allow_zero=True) == 0.0
+    with pytest.raises(ParameterError, match=r"m must be > 0 \[kg\], got 0 kg"):
+        S.check_positive("m", 0, "kg")
+    with pytest.raises(ParameterError, match=r"c must be >= 0 \[N s/m\], got -1.0 N s/m"):
+        S.check_positive("c", -1.0, "N s/m", allow_zero=True)
+    with pytest.raises(ParameterError, match="finite"):
+        S.check_positive("m", math.inf, "kg")
+
+
+def test_single_value_checks_are_the_num_and_int_checks():
+    """check_int, check_in_range and check_nu give the messages of Int and Num."""
+    assert S.check_int("n", np.int64(3), minimum=1) == 3
+    with pytest.raises(ParameterError, match=r"n must be an integer >= 1 \[-\], got 0"):
+        S.check_int("n", 0, minimum=1)
+    with pytest.raises(ParameterError, match=r"scale must be in \(0, 1\] \[-\], got 2.0 -"):
+        S.check_in_range("scale", 2.0, "-", 0.0, 1.0)
+    with pytest.raises(ParameterError, match=r"nu must be in \[0, 0.5\) \[-\], got 0.5 -"):
+        S.check_nu(0.5)

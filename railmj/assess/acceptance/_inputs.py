@@ -6,7 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from railmj.core.errors import ParameterError, check_positive
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_positive
 
 # --------------------------------------------------------------------------- checks
 

@@ -7,7 +7,8 @@ from typing import Any
 import numpy as np
 
 from railmj.assess.acceptance._inputs import _fmt, _signal
-from railmj.core.errors import ParameterError, check_positive
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_positive
 
 # -------------------------------------------------------------------- ride comfort
 

@@ -8,7 +8,8 @@ import math
 import numpy as np
 
 from railmj.assess.acceptance._inputs import _fmt, _signal
-from railmj.core.errors import ParameterError, check_positive
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_positive
 
 #: order of the Butterworth low-pass (and of the band-pass's low-pass prototype)
 _ORDER = 4

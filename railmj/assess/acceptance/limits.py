@@ -11,7 +11,8 @@ import numpy as np
 from railmj.assess.acceptance._inputs import _fmt, _positions, _sampling_rate, _signal
 from railmj.assess.acceptance.filters import lowpass
 from railmj.assess.acceptance.windows import sliding_mean
-from railmj.core.errors import ParameterError, check_finite, check_positive
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_finite, check_positive
 
 # ------------------------------------------------------------------------- limits
 

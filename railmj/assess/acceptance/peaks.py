@@ -9,7 +9,8 @@ import numpy as np
 
 from railmj.assess.acceptance._inputs import _fmt, _signal
 from railmj.core.constants import STANDARD_GRAVITY
-from railmj.core.errors import ParameterError, check_finite, check_positive
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_finite, check_positive
 
 #: standard acceleration of gravity [m/s^2], used to express accelerations in g
 G = STANDARD_GRAVITY

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from railmj.assess.acceptance._inputs import _fmt, _signal
-from railmj.core.errors import ParameterError, check_finite, check_positive
+from railmj.core.errors import ParameterError
+from railmj.core.schema import check_finite, check_positive
 
 # -------------------------------------------------------------------------- spectra
 

@@ -9,7 +9,7 @@ from railmj.assess.acceptance._inputs import _positions, _sampling_rate, _signal
 from railmj.assess.acceptance.filters import bandpass
 from railmj.assess.acceptance.limits import _result, bogie_acceleration_limit, track_shift_limit
 from railmj.assess.acceptance.windows import sliding_rms
-from railmj.core.errors import check_positive
+from railmj.core.schema import check_positive
 
 
 def stability_check(

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from railmj.assess.acceptance._inputs import _positions, _signal, _window
-from railmj.core.errors import check_positive
+from railmj.core.schema import check_positive
 
 # ------------------------------------------------------------------ sliding windows
 
