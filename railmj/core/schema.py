@@ -48,6 +48,7 @@ __all__ = [
     "check_positive",
     "cli_type",
     "is_number",
+    "positive",
     "scalar_out",
     "validate",
 ]
@@ -108,6 +109,11 @@ class Num:
                 want = f"in {br}{self.lo:g}, {self.hi:g}{')' if self.hi_open else ']'}"
             raise ParameterError(f"{where} must be {want} [{self.unit}], got {v!r} {self.unit}")
         return x
+
+
+def positive(unit: str, **kw: Any) -> Num:
+    """A :class:`Num` that must be > 0 (a mass, a length, a stiffness)."""
+    return Num(unit, lo=0.0, lo_open=True, **kw)
 
 
 @dataclass(frozen=True)

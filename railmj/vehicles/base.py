@@ -169,6 +169,47 @@ def profile_contact_schema() -> dict:
     }
 
 
+def vehicle_schema(own: dict, coefficients: dict, mu: float, after_contact: dict) -> dict:
+    """The parameter table of a vehicle's data file (``vehicle.toml``): what every
+    vehicle has (name, title, model file; the linear contact's keys; suspension, points,
+    ride points, inerter) around its own tables ``own`` (bodies, geometry), its contact's
+    creep ``coefficients``, its default friction coefficient ``mu`` and the tables
+    ``after_contact``. The order is the data file's (a resolved config is written in it)."""
+    from railmj.core.constants import FLANGE_CLEARANCE, FLYWHEEL_RADIUS, MU_MAX
+    from railmj.core.schema import Choice, Names, Num, Table, Text, positive
+
+    return {
+        "name": Text(),
+        "title": Text(default=None),
+        "model": Text(default="vehicle.xml"),
+        **own,
+        "contact": {
+            "conicity": Num("-", lo=0.0, hi=1.0, lo_open=True, hi_open=True),
+            "base_cone_angle": Num("-"),
+            "kind": Choice(("linear", "profiles"), default="linear"),
+            "profiles": profile_contact_schema(),
+            "contact_angle_constant": positive("-"),
+            "normal_load": positive("N"),
+            **coefficients,
+            "creep": Choice(("full", "half"), default="full"),
+            "law": Choice(("linear", "johnson-vermeulen"), default="linear"),
+            "mu": Num("-", lo=0.0, hi=MU_MAX, lo_open=True, default=mu),
+            "flange_clearance": positive("m", default=FLANGE_CLEARANCE),
+            "flange_stiffness": Num("N/m", lo=0.0, default=0.0),
+        },
+        **after_contact,
+        "suspension": Table(),
+        "points": Table(default={}),
+        "ride_points": Names(default=None),
+        "inerter": {
+            "radius": positive("m", default=FLYWHEEL_RADIUS),
+            "end_stiffness": positive("N/m", default=None),
+            "end_damping": Num("N s/m", lo=0.0, default=None),
+            "end_inertance": positive("kg", default=None),
+        },
+    }
+
+
 def element_unit(kind: str, site_unit: str) -> str:
     """Unit of a network element of ``kind`` at a site whose extension is in
     ``site_unit`` (``"m"`` or ``"rad"``)."""

@@ -12,24 +12,20 @@ from __future__ import annotations
 import mujoco
 
 from railmj.contact.linear_wheelset import LinearWheelset
-from railmj.core.constants import FLANGE_CLEARANCE, FLYWHEEL_RADIUS, MU_ASSESSMENT, MU_MAX
-from railmj.core.schema import Choice, Names, Num, Table, Text
-from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, profile_contact_schema
+from railmj.core.constants import MU_ASSESSMENT
+from railmj.core.schema import Num, positive
+from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, vehicle_schema
 
 __all__ = ["FourAxleVehicle"]
 
 
-def _pos(unit: str, **kw) -> Num:
-    return Num(unit, lo=0.0, lo_open=True, **kw)
-
-
 def _inertias() -> dict:
     return {
-        "mass": _pos("kg"),
-        "roll_inertia": _pos("kg m^2"),
-        "pitch_inertia": _pos("kg m^2"),
-        "yaw_inertia": _pos("kg m^2"),
-        "height": _pos("m"),
+        "mass": positive("kg"),
+        "roll_inertia": positive("kg m^2"),
+        "pitch_inertia": positive("kg m^2"),
+        "yaw_inertia": positive("kg m^2"),
+        "height": positive("m"),
     }
 
 
@@ -52,52 +48,28 @@ class FourAxleVehicle(Vehicle):
     )
     RIDE_POINTS = ("floor_front", "floor_rear")
 
-    SCHEMA = {
-        "name": Text(),
-        "title": Text(default=None),
-        "model": Text(default="vehicle.xml"),
-        "carbody": _inertias(),
-        "bogie": _inertias(),
-        "wheelset": {"mass": _pos("kg"), "yaw_inertia": _pos("kg m^2")},
-        "geometry": {
-            "bogie_semi_spacing": _pos("m"),
-            "semi_wheelbase": _pos("m"),
-            "half_gauge": _pos("m"),
-            "rolling_radius": _pos("m"),
-            "bush_semi_spacing": _pos("m"),
-            "primary_vertical_semi_spacing": _pos("m"),
-            "secondary_semi_spacing": _pos("m"),
-            "yaw_damper_semi_spacing": _pos("m"),
-            "secondary_height": _pos("m"),
-            "primary_lateral_height": _pos("m"),
+    SCHEMA = vehicle_schema(
+        {
+            "carbody": _inertias(),
+            "bogie": _inertias(),
+            "wheelset": {"mass": positive("kg"), "yaw_inertia": positive("kg m^2")},
+            "geometry": {
+                "bogie_semi_spacing": positive("m"),
+                "semi_wheelbase": positive("m"),
+                "half_gauge": positive("m"),
+                "rolling_radius": positive("m"),
+                "bush_semi_spacing": positive("m"),
+                "primary_vertical_semi_spacing": positive("m"),
+                "secondary_semi_spacing": positive("m"),
+                "yaw_damper_semi_spacing": positive("m"),
+                "secondary_height": positive("m"),
+                "primary_lateral_height": positive("m"),
+            },
         },
-        "contact": {
-            "conicity": Num("-", lo=0.0, hi=1.0, lo_open=True, hi_open=True),
-            "base_cone_angle": Num("-"),
-            "kind": Choice(("linear", "profiles"), default="linear"),
-            "profiles": profile_contact_schema(),
-            "contact_angle_constant": _pos("-"),
-            "normal_load": _pos("N"),
-            "f11": _pos("N"),
-            "f22": _pos("N"),
-            "f23": Num("N m", lo=0.0),
-            "creep": Choice(("full", "half"), default="full"),
-            "law": Choice(("linear", "johnson-vermeulen"), default="linear"),
-            "mu": Num("-", lo=0.0, hi=MU_MAX, lo_open=True, default=MU_ASSESSMENT),
-            "flange_clearance": _pos("m", default=FLANGE_CLEARANCE),
-            "flange_stiffness": Num("N/m", lo=0.0, default=0.0),
-        },
-        "bump_stop": {"clearance": _pos("m"), "stiffness": Num("N/m", lo=0.0)},
-        "suspension": Table(),
-        "points": Table(default={}),
-        "ride_points": Names(default=None),
-        "inerter": {
-            "radius": _pos("m", default=FLYWHEEL_RADIUS),
-            "end_stiffness": _pos("N/m", default=None),
-            "end_damping": Num("N s/m", lo=0.0, default=None),
-            "end_inertance": _pos("kg", default=None),
-        },
-    }
+        {"f11": positive("N"), "f22": positive("N"), "f23": Num("N m", lo=0.0)},
+        MU_ASSESSMENT,
+        {"bump_stop": {"clearance": positive("m"), "stiffness": Num("N/m", lo=0.0)}},
+    )
 
     def _g(self, key: str) -> float:
         return float(self.params["geometry"][key])

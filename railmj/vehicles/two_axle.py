@@ -14,15 +14,11 @@ import mujoco
 
 from railmj.contact.coefficients import seed_creep_coefficients
 from railmj.contact.linear_wheelset import LinearWheelset
-from railmj.core.constants import FLANGE_CLEARANCE, FLYWHEEL_RADIUS, MU, MU_MAX
-from railmj.core.schema import Choice, Names, Num, Table, Text
-from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, profile_contact_schema
+from railmj.core.constants import MU
+from railmj.core.schema import Num, positive
+from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, vehicle_schema
 
 __all__ = ["TwoAxleVehicle"]
-
-
-def _pos(unit: str, **kw) -> Num:
-    return Num(unit, lo=0.0, lo_open=True, **kw)
 
 
 class TwoAxleVehicle(Vehicle):
@@ -38,47 +34,28 @@ class TwoAxleVehicle(Vehicle):
     WHEEL_NAMES = ("front_left", "front_right", "rear_left", "rear_right")
 
     #: the parameter table of ``vehicle.toml`` (suspension and points checked apart)
-    SCHEMA = {
-        "name": Text(),
-        "title": Text(default=None),
-        "model": Text(default="vehicle.xml"),
-        "carbody": {"mass": _pos("kg"), "yaw_inertia": _pos("kg m^2")},
-        "wheelset": {"mass": _pos("kg"), "yaw_inertia": _pos("kg m^2")},
-        "geometry": {
-            "semi_wheelbase": _pos("m"),
-            "half_gauge": _pos("m"),
-            "long_semi_spacing": _pos("m"),
-            "rolling_radius": _pos("m"),
-            "carbody_height": _pos("m", default=1.6),
+    SCHEMA = vehicle_schema(
+        {
+            "carbody": {"mass": positive("kg"), "yaw_inertia": positive("kg m^2")},
+            "wheelset": {"mass": positive("kg"), "yaw_inertia": positive("kg m^2")},
+            "geometry": {
+                "semi_wheelbase": positive("m"),
+                "half_gauge": positive("m"),
+                "long_semi_spacing": positive("m"),
+                "rolling_radius": positive("m"),
+                "carbody_height": positive("m", default=1.6),
+            },
         },
-        "contact": {
-            "conicity": Num("-", lo=0.0, hi=1.0, lo_open=True, hi_open=True),
-            "base_cone_angle": Num("-"),
-            "kind": Choice(("linear", "profiles"), default="linear"),
-            "profiles": profile_contact_schema(),
-            "contact_angle_constant": _pos("-"),
-            "normal_load": _pos("N"),
-            "youngs_modulus": _pos("Pa"),
+        {
+            "youngs_modulus": positive("Pa"),
             "poisson_ratio": Num("-", lo=0.0, hi=0.5, hi_open=True),
-            "C11": _pos("-"),
-            "C22": _pos("-"),
-            "C23": _pos("-"),
-            "creep": Choice(("full", "half"), default="full"),
-            "law": Choice(("linear", "johnson-vermeulen"), default="linear"),
-            "mu": Num("-", lo=0.0, hi=MU_MAX, lo_open=True, default=MU),
-            "flange_clearance": _pos("m", default=FLANGE_CLEARANCE),
-            "flange_stiffness": Num("N/m", lo=0.0, default=0.0),
+            "C11": positive("-"),
+            "C22": positive("-"),
+            "C23": positive("-"),
         },
-        "suspension": Table(),
-        "points": Table(default={}),
-        "ride_points": Names(default=None),
-        "inerter": {
-            "radius": _pos("m", default=FLYWHEEL_RADIUS),
-            "end_stiffness": _pos("N/m", default=None),
-            "end_damping": Num("N s/m", lo=0.0, default=None),
-            "end_inertance": _pos("kg", default=None),
-        },
-    }
+        MU,
+        {},
+    )
 
     @property
     def lwx(self) -> float:
