@@ -129,7 +129,7 @@ class Runner:
     def run(self, what: str, cfg: Mapping, speed: float):
         """A time-domain run, or None (recorded as unstable) if the vehicle is above its
         linear critical speed or the run stops (divergence, wheel lift, flange climb)."""
-        from railmj.sim.simulate import simulate
+        from railmj.run.simulate import simulate
 
         if self.v_crit is not None and speed >= self.v_crit:
             reason = (

@@ -25,7 +25,7 @@ SPECTROGRAM_SPEEDS = (33.5, 40.0)
 #: straight track ahead of the front wheelset at the start of a curve case [m]: every
 #: wheelset starts on straight track, at rest, and the front one enters the transition
 #: within the first second, the part of the run whose accelerations the time-step
-#: check compares (:func:`railmj.sim.simulate.choose_timestep`; on a quiet straight it
+#: check compares (:func:`railmj.run.simulate.choose_timestep`; on a quiet straight it
 #: would compare rounding noise)
 LEAD_IN = 2.0
 

@@ -46,7 +46,7 @@ def _ride(
     (:func:`railmj.analysis.frequency.ride_evaluation`); the time method runs every
     member of an ensemble."""
     from railmj.analysis.frequency import frequency_run, ride_evaluation
-    from railmj.sim.simulate import simulate
+    from railmj.run.simulate import simulate
     from railmj.sim.metrics import ensemble_summary, ensemble_value
     from railmj.sim.runconfig import resolve_config
 
@@ -332,8 +332,8 @@ def _measure(task: Mapping) -> str:
 
 def evaluate_many(tasks: Sequence[Mapping], threads: int | None = None) -> list[dict]:
     """Evaluate a population: the time-domain runs of every candidate stepped at once on
-    threads (:func:`railmj.sim.simulate.simulate_many`); other methods one by one."""
-    from railmj.sim.simulate import simulate_many
+    threads (:func:`railmj.run.simulate.simulate_many`); other methods one by one."""
+    from railmj.run.simulate import simulate_many
 
     if not tasks or tasks[0]["method"] != "time" or _measure(tasks[0]) == "ensemble":
         return [evaluate(t) for t in tasks]  # (an ensemble's members: run by _ride)
