@@ -45,7 +45,6 @@ from typing import NamedTuple
 import numpy as np
 
 from railmj.contact.coefficients import hertz_ellipse, kalker_coefficients
-from railmj.contact.creep import CreepLaw
 from railmj.core.constants import E_STEEL, G_STEEL, NU_STEEL
 from railmj.core.errors import ParameterError
 from railmj.core.schema import check_mu, check_positive, check_positive_array, scalar_out
@@ -54,7 +53,6 @@ __all__ = [
     "DEFAULT_NX",
     "DEFAULT_NY",
     "ContactPatch",
-    "Fastsim",
     "FastsimResult",
     "contact_patch",
     "fastsim",
@@ -290,54 +288,6 @@ def _march(a, b, N, mu, xx, xy, ph, L1, L2, L3, nx, ny, grid):
         py = np.where(inside, nyp, py)
         x_prev = np.where(inside, x, x_prev)
     return FastsimResult(Fx, Fy, Mz, D, slip_area / area_sum)
-
-
-class Fastsim(CreepLaw):
-    """FASTSIM as a creep law (the :class:`~railmj.contact.creep.CreepLaw` interface).
-
-    Parameters
-    ----------
-    a, b : float or array_like, shape (nwheel,)
-        Contact semi-axes [m].
-    mu : float
-        Friction coefficient [-].
-    G : float
-        Shear modulus [Pa].
-    nx, ny, grid, flexibility
-        As in :func:`fastsim`.
-    """
-
-    __slots__ = ("a", "b", "mu", "G", "nx", "ny", "grid", "flexibility")
-    name = "fastsim"
-
-    def __init__(
-        self,
-        a,
-        b,
-        mu: float,
-        *,
-        G: float = G_STEEL,
-        nx: int = DEFAULT_NX,
-        ny: int = DEFAULT_NY,
-        grid: str = "elliptic",
-        flexibility: str = "three",
-    ):
-        self.a = check_positive_array("a", a, "m")
-        self.b = check_positive_array("b", b, "m")
-        self.mu = check_mu(mu)
-        self.G = check_positive("G", G, "Pa")
-        self.nx, self.ny, self.grid, self.flexibility = nx, ny, grid, flexibility
-
-    def forces(self, xi_x, xi_y, phi, N):
-        return fastsim(
-            self.a, self.b, np.maximum(N, 0.0), self.mu, xi_x, xi_y, phi, G=self.G,
-            nx=self.nx, ny=self.ny, grid=self.grid, flexibility=self.flexibility,
-        )  # fmt: skip
-
-    forces.__doc__ = CreepLaw.forces.__doc__
-
-    def __repr__(self) -> str:
-        return f"Fastsim(a={self.a!r}, b={self.b!r}, mu={self.mu!r}, grid={self.grid!r})"
 
 
 class ContactPatch(NamedTuple):

@@ -36,14 +36,13 @@ import numpy as np
 from railmj.contact.creep import CreepLaw, JohnsonVermeulen, LinearCreep
 from railmj.core.constants import FLANGE_CLEARANCE, FLANGE_STIFFNESS, MU
 from railmj.core.errors import ParameterError
-from railmj.core.schema import check_finite_array, check_positive, check_positive_array, scalar_out
+from railmj.core.schema import check_positive, check_positive_array
 
 __all__ = [
     "LinearWheelset",
     "contact_angle_parameter",
     "creepage_terms",
     "flange_force",
-    "gravitational_stiffness",
     "kinematic_wavelength",
     "wheelset_resultants",
 ]
@@ -273,35 +272,3 @@ def contact_angle_parameter(ac, conicity, lambda0):
     lam = check_positive_array("conicity", conicity, "-")
     lambda0 = check_positive("lambda0", lambda0, "-", allow_zero=True)
     return ac * (lam - lambda0)
-
-
-def gravitational_stiffness(epsilon, e, N, f23, r0):
-    """Lateral gravitational stiffness of a wheelset with spin, ``(2 eps/e)(N - f23/r0)``.
-
-    The lateral force on the wheelset is ``-k y`` with k this value (docs/contact.md:
-    ``-(2 eps / e)(N - f23 / r0) y``); the spin term ``f23 / r0`` lowers the stiffness.
-
-    Parameters
-    ----------
-    epsilon : float or array_like
-        Contact angle parameter [-] (:func:`contact_angle_parameter`).
-    e : float
-        Half distance between the contact points [m].
-    N : float or array_like
-        Normal load per contact [N].
-    f23 : float or array_like
-        Lateral/spin creep coefficient [N m].
-    r0 : float
-        Nominal rolling radius [m].
-
-    Returns
-    -------
-    float or ndarray
-        Stiffness per wheelset [N/m]; positive (restoring) when ``N > f23 / r0``.
-    """
-    epsilon = check_finite_array("epsilon", epsilon, "-")
-    e = check_positive("e", e, "m")
-    N = check_positive_array("N", N, "N")
-    f23 = check_positive_array("f23", f23, "N m", allow_zero=True)
-    r0 = check_positive("r0", r0, "m")
-    return scalar_out(np.asarray(2.0 * epsilon / e * (N - f23 / r0)))

@@ -16,7 +16,7 @@ import pytest
 from railmj.contact.coefficients import hertz_ellipse, kalker_creep_coefficients
 from railmj.contact.creep import Polach
 from railmj.contact.damage import tgamma
-from railmj.contact.fastsim import DEFAULT_NY, Fastsim, contact_patch, fastsim
+from railmj.contact.fastsim import DEFAULT_NY, contact_patch, fastsim
 from railmj.contact.shipped_profiles import shipped_profile
 from railmj.contact.tabulation import contact_table
 from railmj.core.errors import ParameterError
@@ -137,8 +137,6 @@ def test_vectorised_over_wheels_equals_one_by_one():
         for k in range(3):
             assert vec[k][i] == pytest.approx(one[k], rel=1e-13, abs=1e-9)
     assert vec[0][2] == 0.0 and vec[1][2] == 0.0  # lifted wheel: no force
-    law = Fastsim(a, b, MU)
-    np.testing.assert_array_equal(law.forces(xx, yy, pp, n)[1], vec[1])
 
 
 def test_hertz_worked_example_from_contact():

@@ -9,16 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railmj.contact.coefficients import seed_creep_coefficients
 from railmj.contact.linear_wheelset import (
     LinearWheelset,
     contact_angle_parameter,
     flange_force,
-    gravitational_stiffness,
     kinematic_wavelength,
 )
 from railmj.core.errors import ParameterError
-from tests.contact.seed import LWY, N_SEED, R0_SEED
+from tests.contact.seed import LWY, R0_SEED
 from tests.reference import two_axle as ref
 
 V = 31.0
@@ -134,9 +132,5 @@ def test_geometry_helpers():
     assert kinematic_wavelength(R0_SEED, LWY, 0.8) == pytest.approx(lam / 2, rel=1e-14)
     eps = contact_angle_parameter(50.7, 0.2, 0.05)
     assert eps == pytest.approx(7.605, rel=1e-14)
-    _, _, f23 = seed_creep_coefficients(N_SEED, R0_SEED)
-    k = gravitational_stiffness(eps, LWY, N_SEED, f23, R0_SEED)
-    assert k == pytest.approx(2 * 7.605 / 0.7 * (N_SEED - f23 / 0.45), rel=1e-14)
-    assert k > 0
     with pytest.raises(ParameterError, match="conicity"):
         kinematic_wavelength(R0_SEED, LWY, 0.0)
