@@ -30,7 +30,6 @@ Straight track only: a curve is refused with a clear error.
 
 from __future__ import annotations
 
-import functools
 import time
 from collections.abc import Mapping, Sequence
 
@@ -219,7 +218,6 @@ def component_shares(parts: Mapping[str, np.ndarray]) -> dict:
     return out
 
 
-@functools.lru_cache(maxsize=8)
 def _output_grid(s0: float, L: float, n_out: int) -> np.ndarray:
     s = s0 + np.arange(n_out) * (L / n_out)
     s.flags.writeable = False
