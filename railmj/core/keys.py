@@ -26,6 +26,14 @@ __all__ = [
     "POINT_RMS_A_Z",
     "POINT_RMS_A_Z_WB",
     "RCF_DAMAGE_PER_WHEEL",
+    "RECHECK_BINDING",
+    "RECHECK_ERROR",
+    "RECHECK_FEASIBLE",
+    "RECHECK_LEAST_MARGIN",
+    "RECHECK_LONG",
+    "RECHECK_RMS",
+    "RECHECK_RMS_RATIO",
+    "RECHECK_SEEDS",
     "RECORDING",
     "RMS_LATERAL_ACCEL",
     "RMS_LATERAL_ACCEL_PSD",
@@ -45,11 +53,15 @@ __all__ = [
     "SEARCH_OBJECTIVE",
     "SEARCH_PARAMETERS",
     "SEARCH_RANK",
+    "SEARCH_RECHECK",
+    "SEARCH_STARTS",
     "SEARCH_STOP",
     "SEARCH_VEHICLE_CONFIG",
+    "STUDY_NONLINEAR",
     "STUDY_RANKING",
     "STUDY_REFERENCE",
     "STUDY_REFERENCE_ASSESS",
+    "STUDY_REFERENCE_RECHECK",
     "STUDY_SEARCHES",
     "STUDY_UNITS",
     "SUMMARY",
@@ -136,6 +148,34 @@ SEARCH_COLLAPSED_LAYOUT = "collapsed_layout"
 """The layout a generic network collapsed to (a search tuning one network)."""
 SEARCH_VEHICLE_CONFIG = "vehicle_config"
 """The file name of the best design's run config (``best_<search>.toml``)."""
+SEARCH_STARTS = "starts"
+"""A search with restarts: the best feasible objective of each of its runs (starts)
+and their spread (``values``, ``mean``, ``std``, ``min``, ``max``), each run's collapsed
+layout (``layouts``) and ``n`` the runs."""
+SEARCH_RECHECK = "recheck"
+"""The best design evaluated again on realisations its search never saw and on a long
+track (``[recheck]``): the ``RECHECK_*`` keys below, each spread a table ``values``
+(one per realisation), ``mean``, ``std``, ``min``, ``max`` and ``long``."""
+RECHECK_SEEDS = "seeds"
+"""The realisations' track seeds."""
+RECHECK_LONG = "long"
+"""What the long track is: ``psd`` (the expected RMS over the track's PSDs) or
+``track xN`` (the track and the run N times longer, one realisation)."""
+RECHECK_RMS = "rms"
+"""The objective run's ride measure (``rms_lateral_accel``) [m/s^2]."""
+RECHECK_RMS_RATIO = "rms_ratio"
+"""The same over the base vehicle's on the same realisation [-]."""
+RECHECK_BINDING = "binding_margin"
+"""The margin of the search's binding constraint (``name``) on each realisation [-]."""
+RECHECK_LEAST_MARGIN = "least_margin"
+"""The least margin over all constraints on each realisation [-]."""
+RECHECK_FEASIBLE = "feasible_on"
+"""On how many realisations the design meets every constraint (of ``realisations``),
+and ``long``: whether it does on the long track."""
+RECHECK_ERROR = "error"
+"""Why the recheck of a design failed (an unstable or diverged run)."""
+STUDY_REFERENCE_RECHECK = "reference_recheck"
+"""The base vehicle's recheck runs (the objective run's RMS on each realisation)."""
 
 #: units of the run summary's keys (time- and frequency-domain runs alike)
 SUMMARY_UNITS = {
@@ -235,3 +275,6 @@ __all__ += [
     "RIDE_SHARES_PSD",
     "SHARE_CROSS",
 ]
+
+#: the nonlinear stage of a job (``[nonlinear]``), in its summary and its searches' rows
+STUDY_NONLINEAR = "nonlinear"

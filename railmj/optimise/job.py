@@ -22,12 +22,15 @@ from railmj.optimise.design import (
     candidate_config,
 )
 from railmj.optimise.model import Job, Parameter, Search
+from railmj.optimise.nonlinear import nonlinear_spec
 from railmj.optimise.specs import (
     _GRID_SCHEMA,
     METHODS,
     OBJECTIVES,
+    RECHECK_DEFAULTS,
     _assess_spec,
     _ratio_matrix,
+    _recheck_spec,
     _ride_spec,
     _stability_spec,
     _static_spec,
@@ -44,6 +47,11 @@ _CMA_DEFAULTS = {
     "tolx": 1e-4,
     "restarts": 0,
 }
+
+#: restarts of a generic-network search (a layout GN*) when neither the search nor
+#: ``[cma]`` gives them: its normalised box holds plateaus (many candidates are one
+#: network), and one run's result hangs on the start and on last-digit arithmetic
+GN_RESTARTS = 4
 
 
 #: most restarts of one search (each doubles the population)
@@ -67,6 +75,7 @@ _CMA_SCHEMA = {
     "tolx": Num("-", default=_CMA_DEFAULTS["tolx"], lo=0.0, lo_open=True),
     # IPOP restarts: a search that stops before its budget (converged, flat) starts
     # again from a random point with twice the population, within the same max_evals
+    # (a generic-network search not given its own: GN_RESTARTS unless given here)
     "restarts": Int(default=_CMA_DEFAULTS["restarts"], lo=0, hi=MAX_RESTARTS),
 }
 
@@ -87,7 +96,7 @@ _SEARCH_SCHEMA = {
 }
 
 
-_SECTIONS = ("job", "base", "constraints", "cma", "objective", "sweep", "assess")
+_SECTIONS = ("job", "base", "constraints", "cma", "objective", "sweep", "assess", "recheck")
 
 
 def _check_sections(src: Mapping) -> None:
@@ -154,6 +163,8 @@ def load_job(job: str | Path | Mapping) -> Job:
     from railmj.track import make_track
 
     src = load_toml(job, "job file") if isinstance(job, str | Path) else copy.deepcopy(dict(job))
+    # [nonlinear] is checked against the job it follows (its grid, searches), below
+    nonlinear_src = src.pop("nonlinear", None) if isinstance(src, dict) else None
     base_dir = Path(job).resolve().parent if isinstance(job, str | Path) else Path.cwd()
     check_keys(
         src,
@@ -166,6 +177,7 @@ def load_job(job: str | Path | Mapping) -> Job:
             "objective": None,
             "sweep": None,
             "assess": None,
+            "recheck": None,
         },
     )
     _check_sections(src)
@@ -292,6 +304,7 @@ def load_job(job: str | Path | Mapping) -> Job:
         g["max_ratio"] = _ratio_matrix(g, len(g["speeds"]), len(g["conicities"]))
     base = _ride_spec(base, method, kind, constraints, objective)
     cma_opts = validate(src.get("cma", {}), _CMA_SCHEMA, "cma.")
+    _generic_restarts(searches, src.get("cma", {}))
     if kind == "element":
         target = objective.get("parameter")
         for s in searches:
@@ -329,7 +342,9 @@ def load_job(job: str | Path | Mapping) -> Job:
         resolved["sweep"] = {k: {"values": v["values"], **_unit_of(v)} for k, v in sweep.items()}
     if assess:
         resolved["assess"] = assess
-    return Job(
+    recheck = _recheck_spec(src.get("recheck"), base, method)
+    resolved["recheck"] = {k: v for k, v in recheck.items() if k in RECHECK_DEFAULTS}
+    loaded = Job(
         head.get("name", "railmj job"),
         method,
         objective,
@@ -340,7 +355,12 @@ def load_job(job: str | Path | Mapping) -> Job:
         resolved,
         sweep,
         assess,
+        recheck,
     )
+    loaded.nonlinear = nonlinear_spec(nonlinear_src, loaded)
+    if loaded.nonlinear:
+        resolved["nonlinear"] = tree_copy(loaded.nonlinear)
+    return loaded
 
 
 def _expand_sweep(sweep: Mapping, searches: Sequence[Search], base: Mapping) -> list[Search]:
@@ -377,3 +397,16 @@ def _expand_sweep(sweep: Mapping, searches: Sequence[Search], base: Mapping) -> 
 def _restarts(job: Job, si: int) -> int:
     r = job.searches[si].restarts
     return int(job.cma["restarts"] if r is None else r)
+
+
+def _generic_restarts(searches: Sequence[Search], cma_src: Mapping) -> None:
+    """A generic-network search (a layout GN* at any site) given no restarts, in a job
+    whose ``[cma]`` gives none either, restarts GN_RESTARTS times."""
+    if "restarts" in cma_src:
+        return
+    for se in searches:
+        sus = se.overrides.get("suspension", {})
+        if se.restarts is None and any(
+            str(t.get("layout", "")).startswith("GN") for t in sus.values()
+        ):
+            se.restarts = GN_RESTARTS

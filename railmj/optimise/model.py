@@ -77,6 +77,10 @@ class Job:
     source: dict = field(default_factory=dict)
     sweep: dict = field(default_factory=dict)  # path -> {"values", "unit", "label"}
     assess: dict = field(default_factory=dict)  # name -> validated assessment spec
+    #: the validated [recheck] table (optimise.specs._recheck_spec)
+    recheck: dict = field(default_factory=dict)
+    #: the validated [nonlinear] table (optimise.nonlinear.nonlinear_spec)
+    nonlinear: dict = field(default_factory=dict)
 
     def resolved(self) -> dict:
         """The job as run (defaults filled in), for ``job.toml`` in the output folder."""

@@ -14,8 +14,17 @@ from railmj.core.errors import RailmjError
 from railmj.core.files import atomic_write, write_json
 from railmj.core.keys import (
     BEST_GLOB,
+    ENSEMBLE_MAX,
+    ENSEMBLE_MEAN,
+    ENSEMBLE_MIN,
+    ENSEMBLE_STD,
     HISTORY,
+    RECHECK_ERROR,
+    RECHECK_LONG,
+    RECHECK_SEEDS,
     RECORDING,
+    RIDE_SHARES,
+    RIDE_SHARES_PSD,
     SEARCH_ASSESS,
     SEARCH_BINDING,
     SEARCH_COLLAPSED_LAYOUT,
@@ -26,23 +35,29 @@ from railmj.core.keys import (
     SEARCH_OBJECTIVE,
     SEARCH_PARAMETERS,
     SEARCH_RANK,
+    SEARCH_RECHECK,
+    SEARCH_STARTS,
     SEARCH_STOP,
     SEARCH_VEHICLE_CONFIG,
     SEARCHES,
+    STUDY_NONLINEAR,
     STUDY_RANKING,
     STUDY_REFERENCE,
     STUDY_REFERENCE_ASSESS,
+    STUDY_REFERENCE_RECHECK,
     STUDY_SEARCHES,
     STUDY_UNITS,
     SUMMARY,
 )
 from railmj.core.tables import to_toml, tree_copy
 from railmj.networks.layouts import collapsed_layout, layout
-from railmj.optimise.design import _expand, _sites_of, _vehicle_table
+from railmj.optimise.design import _expand, _sites_of, _vehicle_table, candidate_config
 from railmj.optimise.evaluation import PENALTY
 from railmj.optimise.job import _restarts
 from railmj.optimise.model import Job
+from railmj.optimise.recheck import long_label, recheck_summary
 from railmj.optimise.specs import _unit_of
+from railmj.sim.metrics import ensemble_summary
 
 
 def _constraint_table(job: Job, g: Sequence[float]) -> list[dict]:
@@ -111,8 +126,11 @@ def _write_outputs(
     replay: bool,
     log,
     assessed: Mapping | None = None,
+    rechecked: Mapping | None = None,
+    nonlinear: Mapping | None = None,
 ) -> dict:
     assessed = assessed or {}
+    rechecked = rechecked or {}
     rows = []
     for si, (st, search) in enumerate(zip(states, job.searches, strict=True)):
         best = st.best
@@ -142,16 +160,21 @@ def _write_outputs(
             if si in assessed:
                 entry[SEARCH_ASSESS] = assessed[si]
             cfg = designs[si]
-            table = _vehicle_table(cfg, {})
-            for site, sus in table["suspension"].items():
-                if str(sus.get("layout", "")).startswith("GN"):
-                    vals = {k: v for k, v in sus.items() if k != "layout"}
-                    net = layout(sus["layout"], **vals)
-                    entry.setdefault("collapsed_layouts", {})[site] = collapsed_layout(
-                        net, search.static or "ky"
-                    )
-            if len(entry.get("collapsed_layouts", {})) == 1:
-                entry[SEARCH_COLLAPSED_LAYOUT] = next(iter(entry["collapsed_layouts"].values()))
+            collapsed = _collapsed(cfg, search)
+            if collapsed:
+                entry["collapsed_layouts"] = collapsed
+            if len(collapsed) == 1:
+                entry[SEARCH_COLLAPSED_LAYOUT] = next(iter(collapsed.values()))
+            if len(st.runs) > 1:
+                entry[SEARCH_STARTS] = _starts(job, st, search)
+            if si in rechecked:
+                entry[SEARCH_RECHECK] = recheck_summary(
+                    job, rechecked[si], rechecked[None], best.get("constraints", []),
+                    _constraint_table,
+                )  # fmt: skip
+                for k in (RIDE_SHARES, RIDE_SHARES_PSD):
+                    if k in rechecked[si]:
+                        entry[k] = rechecked[si][k]
             name = _file_name(search.name)
             atomic_write(out / name, lambda p, c=cfg: p.write_text(to_toml(c)))
             entry[SEARCH_VEHICLE_CONFIG] = name
@@ -177,6 +200,15 @@ def _write_outputs(
         summary["sweep"] = {k: {"values": v["values"], **_unit_of(v)} for k, v in job.sweep.items()}
     if None in assessed:
         summary[STUDY_REFERENCE_ASSESS] = assessed[None]
+    if None in rechecked:
+        ref = rechecked[None]
+        summary[STUDY_REFERENCE_RECHECK] = {
+            RECHECK_SEEDS: job.recheck["seeds"],
+            RECHECK_LONG: long_label(job.recheck),
+            **{k: ref[k] for k in ("rms", "rms_long", RECHECK_ERROR) if k in ref},
+        }
+    if nonlinear:
+        summary[STUDY_NONLINEAR] = _nonlinear_outputs(rows, nonlinear, out)
     _write_search_table(job, rows, out)
     # history CSV
     keys: list[str] = []
@@ -203,6 +235,43 @@ def _write_outputs(
     return summary
 
 
+def _collapsed(cfg: Mapping, search) -> dict:
+    """The layout each generic network (a layout GN*) of a design's run config ``cfg``
+    collapsed to, by site (its static spring ``search.static`` set aside)."""
+    out = {}
+    for site, sus in _vehicle_table(cfg, {})["suspension"].items():
+        if str(sus.get("layout", "")).startswith("GN"):
+            net = layout(sus["layout"], **{k: v for k, v in sus.items() if k != "layout"})
+            out[site] = collapsed_layout(net, search.static or "ky")
+    return out
+
+
+def _starts(job: Job, st, search) -> dict:
+    """A search's runs (its start and each restart): each run's best feasible objective
+    (``None``: none feasible), their spread over the runs that found one, and the layout
+    each run's best design collapsed to (a generic network)."""
+    best = []
+    layouts = []
+    for run in st.runs:
+        first, n = run["start"], run.get("evaluations", st.evaluations - run["start"])
+        rows = [h for h in st.history[first : first + n] if h[SEARCH_FEASIBLE]]
+        top = min(rows, key=lambda h: h[SEARCH_OBJECTIVE]) if rows else None
+        best.append(None if top is None else float(top[SEARCH_OBJECTIVE]))
+        if top is not None:
+            x = [top[p.path] for p in search.parameters]
+            cfg = candidate_config(job.base, search.overrides, search.parameters, x)
+            lay = _collapsed(cfg, search)
+            layouts.append(next(iter(lay.values())) if len(lay) == 1 else (lay or None))
+        else:
+            layouts.append(None)
+    found = [v for v in best if v is not None]
+    out: dict = {"n": len(st.runs), "best": best, "layouts": layouts}
+    if found:
+        e = ensemble_summary(list(range(len(found))), found, "mean")
+        out.update({k: e[k] for k in (ENSEMBLE_MEAN, ENSEMBLE_STD, ENSEMBLE_MIN, ENSEMBLE_MAX)})
+    return out
+
+
 def _objective_unit(job: Job) -> str:
     kind = job.objective["kind"]
     if kind == "rms":
@@ -222,6 +291,13 @@ def _flat(prefix: str, value, out: dict) -> None:
             _flat(f"{prefix}.{k}" if prefix else str(k), v, out)
     else:
         out[prefix] = value
+
+
+def _no_lists(value):
+    """``value`` without its lists (one value per realisation), for a CSV row."""
+    if isinstance(value, Mapping):
+        return {k: _no_lists(v) for k, v in value.items() if not isinstance(v, list | tuple)}
+    return value
 
 
 def _write_search_table(job: Job, rows: Sequence[Mapping], out: Path) -> None:
@@ -251,7 +327,11 @@ def _write_search_table(job: Job, rows: Sequence[Mapping], out: Path) -> None:
             row[SEARCH_COLLAPSED_LAYOUT] = r[SEARCH_COLLAPSED_LAYOUT]
         for path, pv in r.get(SEARCH_PARAMETERS, {}).items():
             row[f"{path} [{pv['unit']}]"] = pv["value"]
+        starts = r.get(SEARCH_STARTS, {})
+        _flat(SEARCH_STARTS, {k: v for k, v in starts.items() if k not in ("best", "layouts")}, row)
+        _flat(SEARCH_RECHECK, _no_lists(r.get(SEARCH_RECHECK, {})), row)
         _flat(SEARCH_ASSESS, r.get(SEARCH_ASSESS, {}), row)
+        _flat(STUDY_NONLINEAR, r.get(STUDY_NONLINEAR, {}), row)
         table.append(row)
     keys: list[str] = []
     for row in table:
@@ -297,3 +377,25 @@ def _write_recording(
         extra_parts=[conv],
         meta={"job": job.name, "best design": best_row["search"]},
     )
+
+
+def _nonlinear_outputs(rows: Sequence[dict], stage: Mapping, out: Path) -> dict:
+    """The nonlinear stage's results into the summary: each search's row gets its
+    nonlinear optimum beside the linear one (objective, share of the reduction kept,
+    binding constraint, ``best_<search>_nonlinear.toml``: the design on the stage's
+    contact); the stage's table without the designs' configs."""
+    stage = tree_copy(stage)
+    by_name = {r[SEARCH_NAME]: r for r in rows}
+    for s in stage["searches"]:
+        row: dict = {SEARCH_FEASIBLE: s["feasible"], SEARCH_EVALUATIONS: s["evaluations"]}
+        cfg = s.pop("config", None)
+        if s["feasible"]:
+            row[SEARCH_OBJECTIVE] = s["objective"]
+            row["reduction_kept"] = s["reduction_kept"]
+            row[SEARCH_BINDING] = s["binding"]["name"]
+            row["binding_margin"] = s["binding"]["margin"]
+            name = _file_name(f"{s['search']}_nonlinear")
+            atomic_write(out / name, lambda p, c=cfg: p.write_text(to_toml(c)))
+            row[SEARCH_VEHICLE_CONFIG] = s[SEARCH_VEHICLE_CONFIG] = name
+        by_name[s["search"]][STUDY_NONLINEAR] = row
+    return stage

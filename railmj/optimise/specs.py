@@ -9,7 +9,7 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from railmj.core.errors import ConfigError, RailmjError
-from railmj.core.schema import Num, NumList, Table, is_number
+from railmj.core.schema import Flag, Int, Num, NumList, Table, is_number, validate
 from railmj.core.tables import deep_merge, tree_copy
 from railmj.optimise.design import (
     _VEHICLE_CHOICES,
@@ -355,3 +355,53 @@ def _assess_config(cfg: Mapping, spec: Mapping) -> dict:
         if key in spec:
             out[key] = deep_merge(out.get(key, {}), spec[key])
     return out
+
+
+#: ``[recheck]``: each search's best design evaluated again, after the searches, on
+#: track realisations its search never saw and on a long track (see :mod:`railmj.optimise`)
+RECHECK_DEFAULTS = {"enabled": True, "realisations": 10, "first_seed": 101, "long_factor": 10.0}
+
+_RECHECK_SCHEMA = {
+    "enabled": Flag(default=RECHECK_DEFAULTS["enabled"]),
+    # how many realisations (seeds first_seed, first_seed + 1, ...): each costs about
+    # what one candidate's ride costs on the frequency method (one linearisation for all)
+    "realisations": Int(default=RECHECK_DEFAULTS["realisations"], lo=2, hi=1000),
+    "first_seed": Int(default=RECHECK_DEFAULTS["first_seed"], lo=1, hi=2**32 - 1000),
+    # the long track: the PSD where the track has one and the method is the frequency
+    # method, else the track and the run this many times longer
+    "long_factor": Num("-", default=RECHECK_DEFAULTS["long_factor"], lo=1.0, hi=100.0),
+}
+
+
+def _recheck_spec(src: Any, base: Mapping, method: str) -> dict:
+    """``[recheck]`` validated against the base run: its seeds (which must not be the
+    search's own track seed) and what its long track is (``psd`` or ``track``). A track
+    without a seed cannot be re-drawn: by default the recheck is then off (``why``); asked
+    for explicitly, it is an error."""
+    from railmj.sim.runconfig import resolve_config
+    from railmj.track import make_track
+    from railmj.track.random_tracks import SEEDED_KINDS
+
+    given = src is not None
+    spec = validate({} if src is None else src, _RECHECK_SCHEMA, "recheck.")
+    if not spec["enabled"]:
+        return spec
+    rc = resolve_config(base)
+    kind = rc.track.get("kind")
+    if kind not in SEEDED_KINDS:
+        if given:
+            raise ConfigError(
+                f"recheck: the base track kind {kind!r} has no seed to draw other realisations "
+                f"(kinds with a seed: {', '.join(SEEDED_KINDS)}); set recheck.enabled = false"
+            )
+        return {**spec, "enabled": False, "why": f"track kind {kind!r} has no seed"}
+    seeds = [spec["first_seed"] + i for i in range(spec["realisations"])]
+    own = int(rc.track.get("seed", 0))
+    if own in seeds:
+        raise ConfigError(
+            f"recheck.first_seed = {spec['first_seed']}: the seeds {seeds[0]}..{seeds[-1]} "
+            f"include the search's own track seed {own}; the recheck takes realisations the "
+            "search never saw"
+        )
+    psd = method == "frequency" and make_track(rc.track).has_psd
+    return {**spec, "seeds": seeds, "long": "psd" if psd else "track"}

@@ -18,12 +18,18 @@ LY2 = {
 }
 
 
-def ride_job(max_evals=60, searches=None, **cma):
+#: the shared jobs leave out the recheck (its runs cost a few candidates per design);
+#: the recheck's own tests turn it on
+NO_RECHECK = {"enabled": False}
+
+
+def ride_job(max_evals=60, searches=None, recheck=NO_RECHECK, **cma):
     return {
         "job": {"name": "test ride", "method": "frequency", "objective": "rms"},
         "base": BASE,
         "cma": {"popsize": 6, "sigma0": 0.25, "seed": 3, "max_evals": max_evals, **cma},
         "search": searches or [LY2],
+        "recheck": dict(recheck),
     }
 
 
@@ -39,6 +45,7 @@ SMALL_JOB = {
         "simulation": {"speed": 31.0, "duration": 15.0, "settle": 2.0},
     },
     "cma": {"popsize": 4, "sigma0": 0.25, "seed": 2, "max_evals": 8},
+    "recheck": NO_RECHECK,
     "search": [
         {
             "layout": "Ly2",
@@ -93,6 +100,7 @@ def tradeoff_job(kx=(0.5e6, 2.0e6), creep=("full", "half"), max_evals=12, assess
             "contact.creep": {"values": list(creep)},
         },
         "search": [LY1_LX1, LY2_LX2],
+        "recheck": NO_RECHECK,
     }
     if assess:
         job["assess"] = {"curving": CURVING}
@@ -110,7 +118,7 @@ UP_TO = 36.85  # m/s, 1.1 x 33.5
 KBX = {"min": 7.0e3, "max": 7.0e6, "unit": "N/m", "initial": 7.0e6}
 
 
-def pys_job(constraints, max_evals=60):
+def pys_job(constraints, max_evals=60, recheck=NO_RECHECK):
     return copy.deepcopy(
         {
             "job": {"name": "mini study 3", "method": "frequency", "objective": "element"},
@@ -118,6 +126,7 @@ def pys_job(constraints, max_evals=60):
             "base": BASE4,
             "constraints": constraints,
             "cma": {"popsize": 6, "sigma0": 0.25, "seed": 2, "max_evals": max_evals},
+            "recheck": dict(recheck),
             "search": [
                 {
                     "name": "S1",

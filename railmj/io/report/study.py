@@ -13,7 +13,20 @@ from typing import Any
 import numpy as np
 
 from railmj.core.keys import (
+    ENSEMBLE_MAX,
+    ENSEMBLE_MEAN,
+    ENSEMBLE_MIN,
+    ENSEMBLE_STD,
     HISTORY,
+    RECHECK_BINDING,
+    RECHECK_ERROR,
+    RECHECK_FEASIBLE,
+    RECHECK_LONG,
+    RECHECK_RMS,
+    RECHECK_RMS_RATIO,
+    RECHECK_SEEDS,
+    RIDE_SHARES,
+    RIDE_SHARES_PSD,
     SEARCH_ASSESS,
     SEARCH_COLLAPSED_LAYOUT,
     SEARCH_EVALUATIONS,
@@ -22,8 +35,11 @@ from railmj.core.keys import (
     SEARCH_OBJECTIVE,
     SEARCH_PARAMETERS,
     SEARCH_RANK,
+    SEARCH_RECHECK,
+    SEARCH_STARTS,
     SEARCH_STOP,
     SEARCH_VEHICLE_CONFIG,
+    SHARE_CROSS,
     STUDY_SEARCHES,
     STUDY_UNITS,
 )
@@ -146,6 +162,7 @@ def study_page(folder: Path, summary: Mapping, Figure) -> Page:
                 for r in best
             ],
         )
+    _spread_tables(page, ranked, ounit)
     _sweep_figures(page, summary, searches, ounit, Figure)
     extra = []
     _find_tables("", {k: v for k, v in summary.items() if k != STUDY_SEARCHES}, extra)
@@ -163,6 +180,114 @@ def study_page(folder: Path, summary: Mapping, Figure) -> Page:
     page.raw('<div class="scroll">' + records_table(searches) + "</div>")
     page.p(f"Units: {esc(plain(units))}")
     return page
+
+
+def _pm(sp: Mapping | None, unit: str = "", scale: float = 1.0) -> str:
+    """``mean ± std (min..max)`` of a spread (``scale`` times its values), or –."""
+    if not isinstance(sp, Mapping) or _float(sp.get(ENSEMBLE_MEAN)) is None:
+        return "–"
+    m, sd = scale * sp[ENSEMBLE_MEAN], scale * (sp.get(ENSEMBLE_STD) or 0.0)
+    lo, hi = scale * sp[ENSEMBLE_MIN], scale * sp[ENSEMBLE_MAX]
+    return f"{m:.4g} ± {sd:.2g} ({lo:.4g} .. {hi:.4g}){' ' + esc(unit) if unit else ''}"
+
+
+def _spread_tables(page: Page, ranked, ounit: str) -> None:
+    """Each best design on the realisations its search never saw and on the long track
+    (``recheck``), the spread of a search's best value over its starts (``starts``), and
+    the track components' shares of its objective run."""
+    checked = [r for r in ranked if isinstance(r.get(SEARCH_RECHECK), Mapping)]
+    if checked:
+        first = checked[0][SEARCH_RECHECK]
+        seeds = first.get(RECHECK_SEEDS) or []
+        page.h("Recheck on other realisations")
+        page.p(
+            f"Each best design run again on {len(seeds)} track realisations its search never "
+            f"saw (seeds {plain(seeds[0]) if seeds else '–'}..{plain(seeds[-1]) if seeds else '–'})"
+            f" and on the long track ({esc(first.get(RECHECK_LONG))}), with the job's own "
+            "constraints: mean ± standard deviation (least .. largest) over the realisations. "
+            "A search's margins come from one realisation; these are the design's."
+        )
+        rows = []
+        for r in checked:
+            rc = r[SEARCH_RECHECK]
+            if RECHECK_ERROR in rc:
+                rows.append([esc(r.get(SEARCH_NAME)), esc(rc[RECHECK_ERROR]), *["–"] * 6])
+                continue
+            b, f = rc.get(RECHECK_BINDING) or {}, rc.get(RECHECK_FEASIBLE) or {}
+            rows.append(
+                [
+                    esc(r.get(SEARCH_NAME)),
+                    _pm(rc.get(RECHECK_RMS), "m/s²"),
+                    _pm(rc.get(RECHECK_RMS_RATIO)),
+                    num((rc.get(RECHECK_RMS_RATIO) or {}).get(RECHECK_LONG)),
+                    esc(b.get("name", "–")),
+                    _pm(b),
+                    num(b.get(RECHECK_LONG)),
+                    f"{f['feasible']} of {f['realisations']}; long: "
+                    f"{'yes' if f[RECHECK_LONG] else 'no'}"
+                    if f
+                    else "–",
+                ]
+            )
+        page.table(
+            [
+                "search",
+                "objective run RMS",
+                "RMS / base vehicle's",
+                "ratio, long track",
+                "binding constraint (search)",
+                "its margin",
+                "margin, long track",
+                "feasible on",
+            ],
+            rows,
+        )
+    starts = [r for r in ranked if isinstance(r.get(SEARCH_STARTS), Mapping)]
+    if starts:
+        page.h("Spread over starts")
+        page.p(
+            "A search with restarts: the best feasible objective of each run (its start and "
+            "each restart, IPOP-CMA-ES) and the layout it reached."
+        )
+        page.table(
+            ["search", "runs", "best of each run", "mean ± std (min .. max)", "layouts reached"],
+            [
+                [
+                    esc(r.get(SEARCH_NAME)),
+                    num(r[SEARCH_STARTS].get("n")),
+                    ", ".join(num(v, ounit) for v in r[SEARCH_STARTS].get("best", [])),
+                    _pm(r[SEARCH_STARTS], ounit),
+                    esc("; ".join(plain(v) for v in r[SEARCH_STARTS].get("layouts", []))),
+                ]
+                for r in starts
+            ],
+        )
+    shared = [r for r in ranked if isinstance(r.get(RIDE_SHARES_PSD, r.get(RIDE_SHARES)), Mapping)]
+    if shared:
+        page.h("Track components' shares of the ride")
+        page.p(
+            "Each track component's share of the best design's mean square lateral "
+            "acceleration at its objective run (a frequency run): over the track's PSDs, "
+            "else on the realisation (cross terms left out here)."
+        )
+        comps: list[str] = []
+        for r in shared:
+            sh = r.get(RIDE_SHARES_PSD) or r.get(RIDE_SHARES)
+            comps += [k for k in sh if k != SHARE_CROSS and k not in comps]
+        page.table(
+            ["search", "of", *comps],
+            [
+                [
+                    esc(r.get(SEARCH_NAME)),
+                    "PSD" if RIDE_SHARES_PSD in r else "realisation",
+                    *[
+                        num(100.0 * (r.get(RIDE_SHARES_PSD) or r[RIDE_SHARES]).get(c, 0.0), "%")
+                        for c in comps
+                    ],
+                ]
+                for r in shared
+            ],
+        )
 
 
 def _has_tables(v: Any) -> bool:
