@@ -9,10 +9,12 @@ of ``docs/studies.md`` ("Study 2: what the gains depend on"), one row per track 
 HALL-bush range set and CMA-ES seed: the default vehicle's tuned RMS and the comfort
 gains at equal Kx, ``1 - RMS / RMS(Ly1+Lx1)`` (Ly1+Lx1 of the same track and seed), of
 the HALL bush (Ly1+Lx2) and of Ly6 (Ly6+Lx1) at the default Kx and at 0.5 MN/m, and
-the HALL bush's tuned ksx and csx at the default Kx (``*``: at a bound of its range).
+the HALL bush's tuned ksx and csx (or Ly6's inerters) at the default Kx (``*``: at a
+bound of its range).
 
 Search names: ``Ly1+Lx2 mid`` / ``narrow`` / ``csx`` are the HALL bush with narrower
-ranges, ``<search> seed N`` the search from CMA-ES seed N (default 1).
+ranges, ``Ly6+Lx1 inerter`` Ly6 with narrower inerter ranges, ``<search> seed N`` the
+search from CMA-ES seed N (default 1).
 """
 
 from __future__ import annotations
@@ -46,13 +48,16 @@ VARIANTS = {
     "psd": "random, PSD (expected RMS)",
     "erri_low": "ERRI low, seed 1, realisation",
     "erri_low_psd": "ERRI low, PSD (expected RMS)",
+    "half_creep": "random, seed 1, realisation, half creep",
 }
-#: the HALL bush's range sets: search-name suffix -> label in the table
+#: the range sets: search-name suffix -> label in the table (all but "inerter" are the
+#: HALL bush's: Ly1+Lx2 searches; "inerter" is Ly6's: a Ly6+Lx1 search)
 RANGES = {
     "": "shipped: ksx 0.1–100 MN/m, csx 1–1000 kN s/m",
     "mid": "½ decade in: ksx 0.316–31.6 MN/m, csx 3.16–316 kN s/m",
     "narrow": "1 decade in: ksx 1–10 MN/m, csx 10–100 kN s/m",
     "csx": "csx's top 1 decade in: ksx 0.1–100 MN/m, csx 1–100 kN s/m",
+    "inerter": "Ly6's b, bp top 1 decade in: 1–2000 kg (shipped 1–20 000 kg)",
 }
 #: a tuned value within this relative distance of a bound is "at the bound"
 AT_BOUND = 1e-2
@@ -103,6 +108,19 @@ def _value(v: float, lo: float, hi: float, scale: float, unit: str) -> str:
     return f"{v / scale:.3g}{mark} {unit}"
 
 
+def _tuned(d: dict, ranges: str, seed: int) -> str:
+    """The tuned values at the default Kx of the elements the row's ranges are about."""
+    if (HALL, ranges, seed, DEFAULT_KX) in d:
+        p = d[(HALL, ranges, seed, DEFAULT_KX)][1]
+        return (
+            _value(*p["longitudinal.ksx"], 1e6, "MN/m")
+            + ", "
+            + _value(*p["longitudinal.csx"], 1e3, "kN s/m")
+        )
+    p = d[(LY6, ranges, seed, DEFAULT_KX)][1]
+    return f"Ly6 b, bp: {_value(*p['lateral.b'], 1.0, 'kg')}, {_value(*p['lateral.bp'], 1.0, 'kg')}"
+
+
 def rows(data_dir: Path) -> list[list[str]]:
     table = []
     for variant, track in VARIANTS.items():
@@ -110,35 +128,30 @@ def rows(data_dir: Path) -> list[list[str]]:
         if not (folder / SUMMARY).exists():
             continue
         d = load_variant(folder)
-        keys = sorted({(ranges, seed) for s, ranges, seed, _ in d if s == HALL})
-        keys.sort(key=lambda k: (k[1], list(RANGES).index(k[0])))
-        for ranges, seed in keys:
+        keys = {(ranges, seed) for s, ranges, seed, _ in d if s in (HALL, LY6)}
+        for ranges, seed in sorted(keys, key=lambda k: (k[1], list(RANGES).index(k[0]))):
             cells = [track, RANGES[ranges], str(seed), f"{d[(BASE, '', seed, DEFAULT_KX)][0]:.4g}"]
             for kx in (DEFAULT_KX, SOFT_KX):
-                base = d[(BASE, "", seed, kx)][0]
-                cells.append(f"{100 * gain(d[(HALL, ranges, seed, kx)][0], base):.1f} %")
-                ly6 = d.get((LY6, ranges, seed, kx))
-                cells.append("–" if ly6 is None else f"{100 * gain(ly6[0], base):.1f} %")
-            p = d[(HALL, ranges, seed, DEFAULT_KX)][1]
-            cells.append(
-                _value(*p["longitudinal.ksx"], 1e6, "MN/m")
-                + ", "
-                + _value(*p["longitudinal.csx"], 1e3, "kN s/m")
-            )
+                base = d.get((BASE, "", seed, kx))
+                for search in (HALL, LY6):
+                    r = d.get((search, ranges, seed, kx))
+                    ok = r is not None and base is not None
+                    cells.append(f"{100 * gain(r[0], base[0]):.1f} %" if ok else "–")
+            cells.append(_tuned(d, ranges, seed))
             table.append(cells)
     return table
 
 
 HEADER = [
     "ride track, measure",
-    "HALL-bush ranges",
+    "ranges",
     "CMA-ES seed",
     "RMS Ly1+Lx1, 1 MN/m [m/s²]",
     "HALL bush, 1 MN/m",
     "Ly6, 1 MN/m",
     "HALL bush, 0.5 MN/m",
     "Ly6, 0.5 MN/m",
-    "tuned ksx, csx at 1 MN/m",
+    "tuned at 1 MN/m (* at a bound)",
 ]
 
 
