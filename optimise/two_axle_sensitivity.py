@@ -53,11 +53,11 @@ VARIANTS = {
 #: the range sets: search-name suffix -> label in the table (all but "inerter" are the
 #: HALL bush's: Ly1+Lx2 searches; "inerter" is Ly6's: a Ly6+Lx1 search)
 RANGES = {
-    "": "shipped: ksx 0.1–100 MN/m, csx 1–1000 kN s/m",
-    "mid": "½ decade in: ksx 0.316–31.6 MN/m, csx 3.16–316 kN s/m",
-    "narrow": "1 decade in: ksx 1–10 MN/m, csx 10–100 kN s/m",
-    "csx": "csx's top 1 decade in: ksx 0.1–100 MN/m, csx 1–100 kN s/m",
-    "inerter": "Ly6's b, bp top 1 decade in: 1–2000 kg (shipped 1–20 000 kg)",
+    "": "shipped",  # ksx 0.1-100 MN/m, csx 1-1000 kN s/m; Ly6's b, bp 1-20 000 kg
+    "mid": "½ decade in",  # ksx 0.316-31.6 MN/m, csx 3.16-316 kN s/m
+    "narrow": "1 decade in",  # ksx 1-10 MN/m, csx 10-100 kN s/m
+    "csx": "csx ≤ 100 kN s/m",  # ksx 0.1-100 MN/m, csx 1-100 kN s/m
+    "inerter": "Ly6's b, bp ≤ 2 t",  # 1-2000 kg
 }
 #: a tuned value within this relative distance of a bound is "at the bound"
 AT_BOUND = 1e-2
@@ -105,7 +105,8 @@ def gain(rms: float, rms_base: float) -> float:
 
 def _value(v: float, lo: float, hi: float, scale: float, unit: str) -> str:
     mark = "*" if min(abs(math.log(v / lo)), abs(math.log(v / hi))) < AT_BOUND else ""
-    return f"{v / scale:.3g}{mark} {unit}"
+    x = v / scale
+    return f"{x:.0f}{mark} {unit}" if x >= 1000 else f"{x:.3g}{mark} {unit}"
 
 
 def _tuned(d: dict, ranges: str, seed: int) -> str:
