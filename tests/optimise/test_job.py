@@ -1,6 +1,7 @@
 """railmj.optimise.job: a job file read and validated by load_job before anything is
 evaluated (its parameters, searches, sweep expansion and options, with defaults filled)."""
 
+import copy
 import json
 
 import pytest
@@ -9,7 +10,7 @@ from railmj.core.errors import ConfigError, RailmjError
 from railmj.core.tables import to_toml
 from railmj.optimise import candidate_config, load_job
 from railmj.optimise.job import _CMA_DEFAULTS, _restarts
-from tests.clihelp import railmj
+from tests.clihelp import ROOT, railmj
 from tests.optimise.jobs import BASE, BASE2, LY2, ride_job, tradeoff_job
 
 
@@ -149,3 +150,20 @@ def test_every_element_of_a_layout_needs_a_value():
         load_job(ride_job(searches=[only_c]))
     job = load_job(ride_job(searches=[{**only_c, "fixed": {"lateral.bp": 650.0}}]))
     assert job.searches[0].overrides["suspension"]["lateral"] == {"layout": "Ly2", "bp": 650.0}
+
+
+def test_a_generic_network_search_restarts_by_default():
+    """A GN* search given no restarts restarts GN_RESTARTS times (IPOP), unless [cma]
+    gives restarts (then those, also 0); a search's own restarts win; other layouts
+    do not restart by default."""
+    from railmj.core.tables import load_toml
+    from railmj.optimise.job import GN_RESTARTS
+
+    src = load_toml(ROOT / "optimise" / "four_axle_pys.toml")
+    src["search"] = [s for s in src["search"] if s["name"] in ("S1 wide", "GN1")]
+    job = load_job(copy.deepcopy(src))
+    assert [_restarts(job, i) for i in range(2)] == [0, GN_RESTARTS] and GN_RESTARTS == 4
+    src["cma"]["restarts"] = 0
+    assert [_restarts(load_job(copy.deepcopy(src)), i) for i in range(2)] == [0, 0]
+    src["search"][0]["restarts"] = 2
+    assert [_restarts(load_job(copy.deepcopy(src)), i) for i in range(2)] == [2, 0]

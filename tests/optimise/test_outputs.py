@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from railmj.optimise import run_job
+from railmj.optimise import load_job, run_job
 from railmj.optimise.model import Job
 from railmj.optimise.outputs import _constraint_table, _file_name
 from tests.clihelp import railmj
@@ -88,3 +88,25 @@ def test_summary_names_the_constraints(tmp_path):
     assert c["value"] <= c["limit"] == 1.0 and c["margin"] == pytest.approx(1.0 - c["value"])
     assert s["units"]["objective"] == "N/m"
     shutil.rmtree(tmp_path)
+
+
+def test_the_spread_of_a_search_over_its_starts():
+    """Each run's best feasible objective (an infeasible candidate ignored, a run with
+    none feasible None) and the spread over the runs that found one."""
+    from railmj.optimise.outputs import _starts
+    from railmj.optimise.search import SearchState
+
+    job = load_job(ride_job())
+    search = job.searches[0]
+
+    def row(obj, feasible=True):
+        return {"objective": obj, "feasible": feasible, "suspension.lateral.c": 2e4,
+                "suspension.lateral.bp": 500.0}  # fmt: skip
+
+    st = SearchState(0, None, evaluations=6)
+    st.history = [row(3.0), row(1.0, False), row(2.0), row(5.0, False), row(4.0), row(9.0)]
+    st.runs = [{"start": 0, "evaluations": 3}, {"start": 3, "evaluations": 1}, {"start": 4}]
+    s = _starts(job, st, search)
+    assert s["n"] == 3 and s["best"] == [2.0, None, 4.0] and s["layouts"] == [None, None, None]
+    assert (s["mean"], s["min"], s["max"]) == (3.0, 2.0, 4.0)
+    assert s["std"] == pytest.approx(2**0.5)

@@ -264,7 +264,7 @@ def _spread_tables(page: Page, ranked, ounit: str) -> None:
         )
     shared = [r for r in ranked if isinstance(r.get(RIDE_SHARES_PSD, r.get(RIDE_SHARES)), Mapping)]
     if shared:
-        page.h("Track components' shares of the ride")
+        page.h("Shares of the track components")
         page.p(
             "Each track component's share of the best design's mean square lateral "
             "acceleration at its objective run (a frequency run): over the track's PSDs, "

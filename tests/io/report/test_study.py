@@ -59,3 +59,53 @@ def test_report_renders_extra_tables_and_sweeps_generically(study, tmp_path):
     assert "Against the swept longitudinal.Kx" in text
     assert (d / "report_tradeoff.png").is_file()
     assert images_match_files(text, d / "report.html") >= 3
+
+
+def test_report_shows_the_recheck_the_starts_and_the_shares(study, tmp_path):
+    """Each best design's spread over other realisations (mean ± std, min .. max, on the
+    long track, feasible on k of n), a restarted search's best value per run and the
+    track components' shares, as summary.json holds them."""
+    d = tmp_path / "study"
+    shutil.copytree(study, d)
+    s = json.loads((d / "summary.json").read_text())
+    row = s["searches"][0]
+    ratio = [0.5, 0.7, 0.6]
+    row["recheck"] = {
+        "seeds": [101, 102, 103],
+        "long": "psd",
+        "rms": {"mean": 0.02, "std": 0.001, "min": 0.019, "max": 0.021, "long": 0.0201},
+        "rms_ratio": {
+            "values": ratio,
+            "mean": 0.6,
+            "std": 0.1,
+            "min": 0.5,
+            "max": 0.7,
+            "long": 0.61,
+        },
+        "binding_margin": {
+            "name": "grid rms ratio at 31 m/s, conicity 0.3",
+            "mean": -0.01,
+            "std": 0.02,
+            "min": -0.03,
+            "max": 0.01,
+            "long": 0.002,
+        },
+        "feasible_on": {"feasible": 2, "realisations": 3, "long": True},
+    }
+    row["starts"] = {"n": 2, "best": [0.03, 0.025], "layouts": ["c[c]", "b[b]"],
+                     "mean": 0.0275, "std": 0.0035, "min": 0.025, "max": 0.03}  # fmt: skip
+    row["ride_shares_psd"] = {"lateral": 0.75, "cross_level": 0.25}
+    (d / "summary.json").write_text(json.dumps(s))
+    r = railmj("report", d)
+    assert r.returncode == 0, r.stderr
+    text, rest = read_page(d / "report.html")
+    assert_self_contained(text, rest)
+    for heading in ("Recheck on other realisations", "Spread over starts",
+                    "Shares of the track components"):  # fmt: skip
+        assert f"<h2>{heading}</h2>" in text
+    assert "seeds 101..103" in text and "long track (psd)" in text
+    assert "0.6 ± 0.1 (0.5 .. 0.7)" in text  # the ride ratio over the realisations
+    assert "-0.01 ± 0.02 (-0.03 .. 0.01)" in text  # the binding constraint's margin
+    assert "2 of 3; long: yes" in text
+    assert "c[c]; b[b]" in text and "0.0275 ± 0.0035 (0.025 .. 0.03)" in text
+    assert "75 %" in text and "25 %" in text and "<td>PSD</td>" in text
