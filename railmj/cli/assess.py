@@ -51,10 +51,12 @@ def _verdict(c: dict) -> str:
     return {FAIL: "FAIL", UNSTABLE: "UNSTABLE"}.get(v, v)
 
 
-def print_assessment(result: dict, out=sys.stdout) -> None:
+def print_assessment(result: dict, out=None) -> None:
     """The checks table of an assessment, and its verdict."""
     from railmj.assess.names import INSUFFICIENT, UNSTABLE
     from railmj.assess.runner import rests_on
+
+    out = sys.stdout if out is None else out  # the stream of the call, not of the import
 
     veh = result["vehicle"]
     ct = result["contact"]

@@ -37,7 +37,8 @@ def _load_run_config(args) -> dict:
     return load_run_config(args.config, args.set or [])
 
 
-def _print_summary(summary: dict, out=sys.stdout) -> None:
+def _print_summary(summary: dict, out=None) -> None:
+    out = sys.stdout if out is None else out  # the stream of the call, not of the import
     if summary["steps"]:
         how = (
             f"{summary['steps']} steps of {summary['timestep'] * 1e3:.3f} ms, "
