@@ -62,7 +62,14 @@ method and the CMA-ES options::
                                   # only if all of it fits)
     restarts = 0                  # IPOP-CMA-ES: a search that stops before its budget
                                   # starts again from a random point, twice the
-                                  # population, the next seed (also per [[search]])
+                                  # population, the next seed (also per [[search]]);
+                                  # not given: 4 for a generic network (GN*), else 0
+    [recheck]                     # optional (on by default): each best design again on
+    enabled = true                # realisations no search saw and on a long track
+    realisations = 10             # seeds first_seed, first_seed + 1, ...
+    first_seed = 101
+    long_factor = 10.0            # the long track: the PSD (frequency method, a track
+                                  # with a PSD), else the track and run x long_factor
 
 Search variables are normalised to [0, 1] between the bounds, on a log scale where
 ``log = true`` (the default when max/min > 100: element values that span decades).
