@@ -4,7 +4,8 @@ Exit codes (docs/robustness.md): 0 success; 1 a run diverged or went non-finite 
 message names the time and the coordinate), a check failed, or an internal error (one
 line naming where); 2 bad input, refused before anything ran (the message names the
 field, the value received, what was expected and the unit); 3 ``railmj assess``: no
-check failed but one rests on too few data (insufficient data); 130 interrupted.
+check failed but one rests on too few data (insufficient data); 130 interrupted; 141
+the output pipe was closed by its reader (``railmj sweep | head -1``), quietly.
 """
 
 from __future__ import annotations
@@ -159,7 +160,14 @@ def main(argv: list[str] | None = None) -> int:
         from railmj.core.errors import install_mujoco_warnings
 
         install_mujoco_warnings()  # not MUJOCO_LOG.TXT in the user's folder
-        return int(args.func(args) or 0)
+        rc = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return rc
+    except BrokenPipeError:
+        # the reader of the output went away (`railmj sweep | head -1`): stop quietly,
+        # as a Unix tool stopped by SIGPIPE does
+        _discard_stdout()
+        return EXIT_BROKEN_PIPE
     except RailmjError as exc:
         print(f"railmj {args.command}: error: {exc}", file=sys.stderr)
         return 2 if not isinstance(exc, railmj.SimulationError) else 1
@@ -176,6 +184,21 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 1
+
+
+#: the exit status of a command whose output pipe was closed: 128 + SIGPIPE, what a shell
+#: reports for a tool that SIGPIPE stopped
+EXIT_BROKEN_PIPE = 141
+
+
+def _discard_stdout() -> None:
+    """Point stdout at /dev/null, so that nothing more (the interpreter's final flush)
+    writes into the closed pipe."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # a stdout with no file (a test's)
+        pass
 
 
 def _where(exc: BaseException) -> str:

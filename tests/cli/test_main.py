@@ -1,6 +1,6 @@
 """railmj.cli.main: the parser and the exit codes of the ``railmj`` command line (0
 success, 1 a run that failed or a fault of railmj, one line naming where, 2 bad input,
-130 interrupted), and the printing of ``railmj validate``'s checks; in process."""
+130 interrupted, 141 a closed output pipe), and the printing of ``railmj validate``'s checks; in process."""
 
 from __future__ import annotations
 
@@ -100,3 +100,29 @@ def test_validate_prints_its_checks_and_exits_1_when_one_fails(capsys):
         "wall_time": 0.5,
         "checks": [{"name": "A", "passed": True}],
     }
+
+
+def test_a_closed_output_pipe_stops_quietly_with_141():
+    """``railmj check-model ... | head -0``: the reader is gone before railmj writes; the
+    command stops with 141 (128 + SIGPIPE, as a Unix tool) and says nothing on stderr,
+    no "internal error" and no interpreter warning at exit."""
+    import subprocess
+    import sys
+
+    from railmj.core.paths import mjcf_path
+
+    p = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "railmj.cli",
+            "check-model",
+            str(mjcf_path("two_axle", "vehicle.xml")),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    p.stdout.close()  # the reader goes away at once
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == cli_main.EXIT_BROKEN_PIPE == 141
+    assert err == ""
