@@ -1,6 +1,7 @@
 """railmj.cli.main: the parser and the exit codes of the ``railmj`` command line (0
 success, 1 a run that failed or a fault of railmj, one line naming where, 2 bad input,
-130 interrupted, 141 a closed output pipe), and the printing of ``railmj validate``'s checks; in process."""
+130 interrupted, 141 a closed output pipe), and the printing of ``railmj validate``'s
+checks; in process."""
 
 from __future__ import annotations
 
