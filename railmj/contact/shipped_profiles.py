@@ -9,6 +9,7 @@ from pathlib import Path
 from railmj.contact.profile_files import _DATA_DIR, SHIPPED_PROFILES, read_profile, shipped_digests
 from railmj.contact.profiles import Profile
 from railmj.core.errors import ConfigError, DataFileNotFoundError, ParameterError
+from railmj.core.schema import did_you_mean
 
 __all__ = [
     "SHIPPED_PROFILES",
@@ -97,7 +98,7 @@ def load_profile(spec: str, kind: str, base_dir=None, field: str = "profile") ->
         if not path.exists():
             raise DataFileNotFoundError(
                 f"{field} = {spec!r}: no such file ({str(path)!r}) and not a shipped profile "
-                f"(shipped: {sorted(SHIPPED_PROFILES)})"
+                f"(shipped: {sorted(SHIPPED_PROFILES)}){did_you_mean(spec, SHIPPED_PROFILES)}"
             )
         prof = read_profile(path, kind)
     if prof.kind != kind:

@@ -46,6 +46,7 @@ __all__ = [
     "check_nu",
     "check_positive_array",
     "check_positive",
+    "did_you_mean",
     "cli_type",
     "is_number",
     "positive",
@@ -66,6 +67,17 @@ REQUIRED = _Required()
 def is_number(v: Any) -> bool:
     """An int or a float, not a bool (NaN and inf included: see :class:`Num`)."""
     return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def did_you_mean(name: Any, known: Iterable[Any]) -> str:
+    """``" (did you mean 'x'?)"`` for the known name closest to a mistyped ``name`` (by
+    :func:`difflib.get_close_matches`), or ``""`` when none is close."""
+    import difflib
+
+    if not isinstance(name, str):
+        return ""
+    close = difflib.get_close_matches(name, [str(k) for k in known], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 @dataclass(frozen=True)
@@ -184,7 +196,10 @@ class Choice:
 
     def check(self, where: str, v: Any) -> str:
         if not isinstance(v, str) or v not in self.options:
-            raise ConfigError(f"{where} must be one of {list(self.options)}, got {v!r}")
+            raise ConfigError(
+                f"{where} must be one of {list(self.options)}, got {v!r}"
+                + did_you_mean(v, self.options)
+            )
         return v
 
 
@@ -275,7 +290,8 @@ def validate(data: Any, schema: Mapping[str, Any], where: str = "") -> dict:
     unknown = [k for k in data if k not in schema]
     if unknown:
         raise ConfigError(
-            f"unknown key {where + str(unknown[0])!r}; known keys of {label}: {sorted(schema)}"
+            f"unknown key {where + str(unknown[0])!r}{did_you_mean(unknown[0], schema)}; "
+            f"known keys of {label}: {sorted(schema)}"
         )
     out: dict[str, Any] = {}
     for key, spec in schema.items():
@@ -316,7 +332,7 @@ def check_keys(config: Mapping, allowed: Mapping, where: str = "") -> None:
     for k, v in config.items():
         if k not in allowed:
             raise ConfigError(
-                f"unknown config key {where + k!r}; known keys"
+                f"unknown config key {where + k!r}{did_you_mean(k, allowed)}; known keys"
                 f"{' of ' + where.rstrip('.') if where else ''}: {sorted(allowed)}"
             )
         sub = allowed[k]
@@ -337,7 +353,8 @@ def check_kind_keys(
     for key in config:
         if key not in allowed:
             raise TrackError(
-                f"unknown key {key!r} for track kind {kind!r}; allowed keys: {', '.join(allowed)}"
+                f"unknown key {key!r} for track kind {kind!r}{did_you_mean(key, allowed)}; "
+                f"allowed keys: {', '.join(allowed)}"
             )
     for key in required:
         if key not in config:

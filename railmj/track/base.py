@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from railmj.core.errors import TrackError
-from railmj.core.schema import check_kind_keys
+from railmj.core.schema import check_kind_keys, did_you_mean
 
 from .spectra import CHANNELS
 
@@ -399,7 +399,8 @@ def make_track(config: Mapping[str, Any]) -> Track:
         _discover_entry_points()
     if not isinstance(kind, str) or kind not in _REGISTRY:
         raise TrackError(
-            f"unknown track kind {kind!r}; known kinds: {', '.join(sorted(_REGISTRY))}"
+            f"unknown track kind {kind!r}{did_you_mean(kind, _REGISTRY)}; "
+            f"known kinds: {', '.join(sorted(_REGISTRY))}"
         )
     rest = {k: v for k, v in config.items() if k != "kind"}
     key = _cache_key(kind, rest)

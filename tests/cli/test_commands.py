@@ -66,7 +66,10 @@ def test_resolved_config_reruns_identically(tmp_path):
         ("vehicle.suspension.yaw_damper.c=1", "has no suspension site 'yaw_damper'"),
         ("vehicle.contact.conicity=1.5", "conicity must be in (0, 1) [-], got 1.5"),
         ("vehicle.contact.conicity=0", "conicity must be in (0, 1)"),
-        ("simulation.sped=3", "unknown key 'simulation.sped'; known keys of simulation"),
+        (
+            "simulation.sped=3",
+            "unknown key 'simulation.sped' (did you mean 'speed'?); known keys of simulation",
+        ),
         ("vehicle.carbody.mass=-3", "vehicle.carbody.mass must be > 0 [kg], got -3"),
         ("vehicle.suspension.lateral.c=-1", "damper c must be >= 0 [N s/m], got -1"),
     ],

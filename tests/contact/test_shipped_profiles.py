@@ -24,3 +24,13 @@ def test_reading_the_benchmark_rail_by_path_keeps_its_inclination(uic60):
     p = read_profile(f"{DATA}/MBench_UIC60_v3.prr")
     assert p.inclination == pytest.approx(1 / 40)
     np.testing.assert_array_equal(p.y, uic60.y)
+
+
+def test_an_unknown_profile_name_lists_the_shipped_ones_and_the_closest():
+    from railmj.contact.shipped_profiles import load_profile
+    from railmj.core.errors import DataFileNotFoundError
+
+    with pytest.raises(
+        DataFileNotFoundError, match=r"shipped: \['S1002', 'UIC60'\]\) \(did you mean 'S1002'\?\)"
+    ):
+        load_profile("S1020", "wheel")

@@ -287,3 +287,19 @@ def test_single_value_checks_are_the_num_and_int_checks():
         S.check_in_range("scale", 2.0, "-", 0.0, 1.0)
     with pytest.raises(ParameterError, match=r"nu must be in \[0, 0.5\) \[-\], got 0.5 -"):
         S.check_nu(0.5)
+
+
+def test_a_mistyped_key_or_choice_gets_a_did_you_mean():
+    """An unknown key or choice names the closest known one; a name unlike any gets
+    no guess."""
+    assert S.did_you_mean("sped", ["speed", "duration"]) == " (did you mean 'speed'?)"
+    assert S.did_you_mean("xyz", ["speed", "duration"]) == ""
+    schema = {"speed": S.Num("m/s"), "law": S.Choice(("linear", "polach"), default="linear")}
+    with pytest.raises(
+        ConfigError, match=r"unknown key 'simulation.sped' \(did you mean 'speed'\?\)"
+    ):
+        S.validate({"sped": 3.0}, schema, "simulation.")
+    with pytest.raises(ConfigError, match=r"got 'polack' \(did you mean 'polach'\?\)"):
+        S.validate({"speed": 3.0, "law": "polack"}, schema, "contact.")
+    with pytest.raises(ConfigError, match=r"'track.seeed' \(did you mean 'seed'\?\)"):
+        S.check_keys({"seeed": 1}, {"seed": None, "kind": None}, "track.")

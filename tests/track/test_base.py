@@ -252,3 +252,15 @@ def test_broken_entry_point_warns_and_keeps_builtins(monkeypatch):
     with pytest.warns(RuntimeWarning, match="broken"):
         kinds = track_kinds()
     assert "kink" in kinds and "broken" not in kinds
+
+
+def test_a_mistyped_track_kind_or_key_gets_a_did_you_mean():
+    from railmj.core.errors import TrackError
+    from railmj.track import make_track
+
+    with pytest.raises(
+        TrackError, match=r"unknown track kind 'ranodm' \(did you mean 'random'\?\)"
+    ):
+        make_track({"kind": "ranodm"})
+    with pytest.raises(TrackError, match=r"\(did you mean 'length'\?\)"):
+        make_track({"kind": "random", "lenght": 100.0})
