@@ -57,6 +57,7 @@ __all__ = [
     "SEARCH_STARTS",
     "SEARCH_STOP",
     "SEARCH_VEHICLE_CONFIG",
+    "STUDY_NONLINEAR",
     "STUDY_RANKING",
     "STUDY_REFERENCE",
     "STUDY_REFERENCE_ASSESS",
@@ -274,3 +275,6 @@ __all__ += [
     "RIDE_SHARES_PSD",
     "SHARE_CROSS",
 ]
+
+#: the nonlinear stage of a job (``[nonlinear]``), in its summary and its searches' rows
+STUDY_NONLINEAR = "nonlinear"

@@ -22,6 +22,7 @@ from railmj.optimise.design import (
     candidate_config,
 )
 from railmj.optimise.model import Job, Parameter, Search
+from railmj.optimise.nonlinear import nonlinear_spec
 from railmj.optimise.specs import (
     _GRID_SCHEMA,
     METHODS,
@@ -162,6 +163,8 @@ def load_job(job: str | Path | Mapping) -> Job:
     from railmj.track import make_track
 
     src = load_toml(job, "job file") if isinstance(job, str | Path) else copy.deepcopy(dict(job))
+    # [nonlinear] is checked against the job it follows (its grid, searches), below
+    nonlinear_src = src.pop("nonlinear", None) if isinstance(src, dict) else None
     base_dir = Path(job).resolve().parent if isinstance(job, str | Path) else Path.cwd()
     check_keys(
         src,
@@ -341,7 +344,7 @@ def load_job(job: str | Path | Mapping) -> Job:
         resolved["assess"] = assess
     recheck = _recheck_spec(src.get("recheck"), base, method)
     resolved["recheck"] = {k: v for k, v in recheck.items() if k in RECHECK_DEFAULTS}
-    return Job(
+    loaded = Job(
         head.get("name", "railmj job"),
         method,
         objective,
@@ -354,6 +357,10 @@ def load_job(job: str | Path | Mapping) -> Job:
         assess,
         recheck,
     )
+    loaded.nonlinear = nonlinear_spec(nonlinear_src, loaded)
+    if loaded.nonlinear:
+        resolved["nonlinear"] = tree_copy(loaded.nonlinear)
+    return loaded
 
 
 def _expand_sweep(sweep: Mapping, searches: Sequence[Search], base: Mapping) -> list[Search]:

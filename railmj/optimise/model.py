@@ -79,6 +79,8 @@ class Job:
     assess: dict = field(default_factory=dict)  # name -> validated assessment spec
     #: the validated [recheck] table (optimise.specs._recheck_spec)
     recheck: dict = field(default_factory=dict)
+    #: the validated [nonlinear] table (optimise.nonlinear.nonlinear_spec)
+    nonlinear: dict = field(default_factory=dict)
 
     def resolved(self) -> dict:
         """The job as run (defaults filled in), for ``job.toml`` in the output folder."""

@@ -40,6 +40,7 @@ from railmj.core.keys import (
     SEARCH_STOP,
     SEARCH_VEHICLE_CONFIG,
     SEARCHES,
+    STUDY_NONLINEAR,
     STUDY_RANKING,
     STUDY_REFERENCE,
     STUDY_REFERENCE_ASSESS,
@@ -126,6 +127,7 @@ def _write_outputs(
     log,
     assessed: Mapping | None = None,
     rechecked: Mapping | None = None,
+    nonlinear: Mapping | None = None,
 ) -> dict:
     assessed = assessed or {}
     rechecked = rechecked or {}
@@ -205,6 +207,8 @@ def _write_outputs(
             RECHECK_LONG: long_label(job.recheck),
             **{k: ref[k] for k in ("rms", "rms_long", RECHECK_ERROR) if k in ref},
         }
+    if nonlinear:
+        summary[STUDY_NONLINEAR] = _nonlinear_outputs(rows, nonlinear, out)
     _write_search_table(job, rows, out)
     # history CSV
     keys: list[str] = []
@@ -327,6 +331,7 @@ def _write_search_table(job: Job, rows: Sequence[Mapping], out: Path) -> None:
         _flat(SEARCH_STARTS, {k: v for k, v in starts.items() if k not in ("best", "layouts")}, row)
         _flat(SEARCH_RECHECK, _no_lists(r.get(SEARCH_RECHECK, {})), row)
         _flat(SEARCH_ASSESS, r.get(SEARCH_ASSESS, {}), row)
+        _flat(STUDY_NONLINEAR, r.get(STUDY_NONLINEAR, {}), row)
         table.append(row)
     keys: list[str] = []
     for row in table:
@@ -372,3 +377,25 @@ def _write_recording(
         extra_parts=[conv],
         meta={"job": job.name, "best design": best_row["search"]},
     )
+
+
+def _nonlinear_outputs(rows: Sequence[dict], stage: Mapping, out: Path) -> dict:
+    """The nonlinear stage's results into the summary: each search's row gets its
+    nonlinear optimum beside the linear one (objective, share of the reduction kept,
+    binding constraint, ``best_<search>_nonlinear.toml``: the design on the stage's
+    contact); the stage's table without the designs' configs."""
+    stage = tree_copy(stage)
+    by_name = {r[SEARCH_NAME]: r for r in rows}
+    for s in stage["searches"]:
+        row: dict = {SEARCH_FEASIBLE: s["feasible"], SEARCH_EVALUATIONS: s["evaluations"]}
+        cfg = s.pop("config", None)
+        if s["feasible"]:
+            row[SEARCH_OBJECTIVE] = s["objective"]
+            row["reduction_kept"] = s["reduction_kept"]
+            row[SEARCH_BINDING] = s["binding"]["name"]
+            row["binding_margin"] = s["binding"]["margin"]
+            name = _file_name(f"{s['search']}_nonlinear")
+            atomic_write(out / name, lambda p, c=cfg: p.write_text(to_toml(c)))
+            row[SEARCH_VEHICLE_CONFIG] = s[SEARCH_VEHICLE_CONFIG] = name
+        by_name[s["search"]][STUDY_NONLINEAR] = row
+    return stage

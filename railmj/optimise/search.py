@@ -26,7 +26,8 @@ from railmj.optimise.executors import make_executor
 from railmj.optimise.job import _restarts, load_job
 from railmj.optimise.journal import Journal
 from railmj.optimise.model import Job
-from railmj.optimise.outputs import _write_outputs
+from railmj.optimise.nonlinear import run_stage, table
+from railmj.optimise.outputs import _objective_unit, _write_outputs
 from railmj.optimise.recheck import recheck_all
 
 
@@ -76,9 +77,9 @@ def _progress(msg: str) -> None:
 def _job_digest(job: Job) -> str:
     import hashlib
 
-    # the recheck runs after the searches and changes none of them: a job whose
-    # [recheck] changed resumes its checkpoint
-    searched = {k: v for k, v in job.resolved().items() if k != "recheck"}
+    # the recheck and the nonlinear stage run after the searches and change none of
+    # them: a job whose [recheck] or [nonlinear] changed resumes its checkpoint
+    searched = {k: v for k, v in job.resolved().items() if k not in ("recheck", "nonlinear")}
     text = json.dumps(searched, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -370,6 +371,9 @@ def run_job(
         assessed = _assess_all(job, designs, executor, log)
         if job.assess:
             assessed[None] = ref_assess
+        stage = run_stage(job, states, executor, log) if job.nonlinear else None
+        if stage is not None:
+            log(table(stage, _objective_unit(job)))
         rechecked = recheck_all(job, designs, executor, log)
     wall = time.perf_counter() - t0
     return _write_outputs(
@@ -383,6 +387,7 @@ def run_job(
         log,
         assessed,
         rechecked,
+        nonlinear=stage,
     )
 
 
