@@ -142,6 +142,19 @@ def _check_entity_name(what: str, name: object) -> str:
     return name
 
 
+def _escaped(key: str) -> str:
+    """An entity path from a '/'-separated key whose parts may hold any character (a
+    search named ``"GN1 (seed 2)"``): each part escaped as rerun parses it."""
+    return "/".join(rr.escape_entity_path_part(part) for part in key.split("/"))
+
+
+def _check_key(what: str, key: object) -> str:
+    """A series key: a non-empty string of non-empty '/'-separated parts, any text."""
+    if not isinstance(key, str) or not key or any(not part for part in key.split("/")):
+        raise ParameterError(f"{what} must be '/'-separated non-empty names, got {key!r}")
+    return key
+
+
 def _as_float_array(what: str, value: object) -> np.ndarray:
     try:
         return np.asarray(value, dtype=np.float64)
@@ -281,7 +294,9 @@ def _series_views(root: str, resolved: Mapping[str, str]) -> list[rrb.View]:
     views = []
     for group, group_units in groups.items():
         unit = next(iter(group_units)) if len(group_units) == 1 else ""
-        views.append(rrb.TimeSeriesView(origin=f"{root}/{group}", name=_labelled(group, unit)))
+        views.append(
+            rrb.TimeSeriesView(origin=f"{root}/{_escaped(group)}", name=_labelled(group, unit))
+        )
     return views
 
 
@@ -508,7 +523,7 @@ def convergence_part(
     for key, value in history.items():
         if key == x_key:
             continue
-        _check_entity_name("history key", key)
+        _check_key("history key", key)
         series[key] = _check_series(f"history[{key!r}]", value, n, f"len(history[{x_key!r}])")
     if not series:
         raise ParameterError(f"history must hold at least one series besides {x_key!r}")
@@ -517,7 +532,7 @@ def convergence_part(
     def log(rec: rr.RecordingStream) -> None:
         index = [rr.TimeColumn(timeline, sequence=seq)]
         for key, values in series.items():
-            path = f"convergence/{key}"
+            path = f"convergence/{_escaped(key)}"
             rec.log(
                 path,
                 rr.SeriesLines(names=[_labelled(key, resolved[key])]),

@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pyarrow as pa
 import pytest
+import rerun as rr
 from rerun.chunk import RrdReader
 
 from railmj.core.errors import ParameterError, RailmjError
@@ -199,6 +200,25 @@ def test_convergence_recording_round_trip(tmp_path):
             ("TextDocument", "info"),
         ]
     )
+
+
+def test_convergence_of_searches_named_with_any_characters(tmp_path):
+    """A search's name may hold spaces, brackets and '+' (``GN1 (seed 2)``, a sweep's
+    ``Ly4+Lx2 [Kx=5e+05, creep=half]``): its series is recorded under the escaped
+    name, the plot's origin is escaped the same way, and the data reads back."""
+    names = ["S1 narrow", "GN1 (seed 2)", "Ly4+Lx2 [Kx=5e+05, creep=half]"]
+    history = {"evaluations": np.arange(1, 4)}
+    for i, n in enumerate(names):
+        history[f"{n}/best"] = np.array([3.0, 2.0, 1.0]) * (i + 1)
+    out = write_recording(tmp_path / "s.rrd", [convergence_part(history)])
+    for n in names:
+        path = "/convergence/" + rr.escape_entity_path_part(n) + "/best"
+        table = _temporal(out, path)
+        np.testing.assert_array_equal(_list_column(table, "Scalars:scalars"), history[f"{n}/best"])
+    origins = {o for kind, o in _views(out) if kind == "TimeSeries"}
+    assert origins == {"convergence/" + rr.escape_entity_path_part(n) for n in names}
+    with pytest.raises(ParameterError, match="non-empty names"):
+        convergence_part({"evaluations": [1], "a//b": [1.0]})
 
 
 def test_convergence_and_replay_in_one_file(tmp_path, run):
