@@ -41,6 +41,9 @@ from railmj.optimise.model import Job
 #: minus RMS ratio) is at most this [-]
 BINDING_MARGIN = 0.02
 
+#: the top designs of a search differ by at least this in some normalised coordinate [-]
+TOP_SEPARATION = 0.01
+
 NONLINEAR_SCHEMA = {
     # the best designs of each search re-evaluated (its feasible history, distinct
     # designs, lowest objective first)
@@ -170,13 +173,18 @@ def chosen_points(job: Job, spec: Mapping, bests: Sequence[Mapping]) -> list[dic
 
 
 def top_designs(search, history: Sequence[Mapping], k: int) -> list[list[float]]:
-    """The ``k`` best distinct feasible designs of a search's history (physical values)."""
+    """The ``k`` best feasible designs of a search's history (physical values), lowest
+    objective first, each at least :data:`TOP_SEPARATION` from the others in some
+    normalised coordinate (a converged search's best rows are one design)."""
     rows = sorted((h for h in history if h["feasible"]), key=lambda h: h["objective"])
     out: list[list[float]] = []
+    units: list[np.ndarray] = []
     for h in rows:
         x = [float(h[p.path]) for p in search.parameters]
-        if x not in out:
+        u = np.array([p.to_unit(v) for p, v in zip(search.parameters, x, strict=True)])
+        if all(np.max(np.abs(u - w)) >= TOP_SEPARATION for w in units):
             out.append(x)
+            units.append(u)
         if len(out) == k:
             break
     return out

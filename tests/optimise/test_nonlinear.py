@@ -13,6 +13,7 @@ import pytest
 from railmj.core.errors import ConfigError, ParameterError, SimulationError
 from railmj.core.keys import RMS_LATERAL_ACCEL
 from railmj.core.tables import load_toml
+from railmj.io.report.build import build_report
 from railmj.optimise import nonlinear as nl
 from railmj.optimise import run_job
 from railmj.optimise.evaluation import PENALTY
@@ -128,6 +129,19 @@ def test_binding_points_are_those_within_the_margin_or_the_least_margin_one():
     assert len(nl.chosen_points(job, {**spec, "points": "all"}, [])) == 2
 
 
+def test_top_designs_are_distinct_designs_lowest_objective_first():
+    job = load_job(_job())
+    se = job.searches[0]  # lateral.c in [1e3, 1e5] N s/m, log scale: 2 decades
+
+    def row(c, obj, ok=True):
+        return {"lateral.c": c, "suspension.lateral.c": c, "objective": obj, "feasible": ok}
+
+    # 1.5e4 and 1.5001e4 are one design (0.0001 % apart); 9e3 is infeasible
+    history = [row(1.5e4, 3.0), row(1.5001e4, 2.9), row(2.0e4, 3.5), row(9e3, 1.0, False)]
+    tops = nl.top_designs(se, history, 2)
+    assert tops == [[1.5001e4], [2.0e4]]
+
+
 def test_share_of_the_reduction_kept():
     assert nl.kept(15.0, 9.0, 12.0) == pytest.approx(0.5)  # half of 6 kept
     assert nl.kept(15.0, 9.0, 9.0) == 1.0
@@ -205,3 +219,7 @@ def test_small_job_reports_linear_and_nonlinear_optima(tmp_path):
     assert csv_row["nonlinear.feasible"] == str(row["feasible"])
     assert "config" not in summary["nonlinear"]["searches"][0]
     assert copy.deepcopy(summary["nonlinear"]["contact"]) == PROFILES
+    # and on the study's report page
+    html = build_report(tmp_path, tmp_path / "page.html")["html"].read_text()
+    assert "<h2>Linear and nonlinear optima</h2>" in html
+    assert "share of the linear reduction kept" in html

@@ -40,6 +40,7 @@ from railmj.core.keys import (
     SEARCH_STOP,
     SEARCH_VEHICLE_CONFIG,
     SHARE_CROSS,
+    STUDY_NONLINEAR,
     STUDY_SEARCHES,
     STUDY_UNITS,
 )
@@ -163,6 +164,7 @@ def study_page(folder: Path, summary: Mapping, Figure) -> Page:
             ],
         )
     _spread_tables(page, ranked, ounit)
+    _nonlinear_table(page, summary.get(STUDY_NONLINEAR), ounit)
     _sweep_figures(page, summary, searches, ounit, Figure)
     extra = []
     _find_tables("", {k: v for k, v in summary.items() if k != STUDY_SEARCHES}, extra)
@@ -417,3 +419,49 @@ def _leaf(tree: Mapping, dotted: str):
             return None
         v = v[part]
     return v
+
+
+def _nonlinear_table(page: Page, stage: Mapping | None, ounit: str) -> None:
+    """The nonlinear stage (``[nonlinear]``): each search's linear and nonlinear optimum
+    side by side, the share of the linear reduction kept and what binds on profiles."""
+    if not isinstance(stage, Mapping):
+        return
+    page.h("Linear and nonlinear optima")
+    page.p(
+        "After the searches, their best designs and the base vehicle ran in the time domain "
+        f"on {esc(plain(stage.get('contact')))} at {esc(', '.join(stage.get('points', [])))} "
+        "(each conicity realised by its contact table: "
+        f"{esc(plain(stage.get('conicity_contact')))}); each search then continued from its "
+        f"linear optimum on that evaluation ({num(stage.get('evaluations'))} evaluations, "
+        f"{num(stage.get('wall_time'), 's')}, {num(stage.get('evaluations_per_hour'))} per hour). "
+        "The ratios are against the base vehicle measured the same way."
+    )
+    rows = []
+    for s in stage.get("searches", []):
+        b = s.get("binding") or {}
+        kept = s.get("reduction_kept")
+        rows.append(
+            [
+                esc(s.get("search")),
+                num((s.get("linear") or {}).get("objective"), ounit),
+                num(s.get("objective"), ounit) if s.get("feasible") else "infeasible",
+                num(None if kept is None else 100.0 * kept, "%"),
+                esc(b.get("name", "–")),
+                num(b.get("margin")),
+                num(s.get("evaluations")),
+                esc(s.get("vehicle_config", "")),
+            ]
+        )
+    page.table(
+        [
+            "search",
+            "linear optimum",
+            "nonlinear optimum",
+            "share of the linear reduction kept",
+            "binding (nonlinear)",
+            "its margin",
+            "nonlinear evaluations",
+            "design file",
+        ],
+        rows,
+    )
