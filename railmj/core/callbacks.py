@@ -10,6 +10,10 @@ to enter installs it, the last to leave restores what was there, and runs on sev
 threads step at once. A Python callback (:func:`control_callback`) waits until no
 native run is in progress and keeps the others out while its block lasts.
 
+Compiling a model also runs ``mj_forward`` (``mj_setConst``), so it calls whatever
+``mjcb_control`` is installed: :func:`compile_spec` compiles with no Python callback of
+another thread's run installed (the C callback ignores an MjData it does not know).
+
 ``mjcb_control`` runs inside every ``mj_forward`` — at each RK4 stage — after positions
 and velocities (tendon lengths and velocities included) and before actuation, which is
 where railmj evaluates state- and time-dependent forces (wheel–rail contact, track
@@ -27,10 +31,11 @@ import numpy as np
 
 from railmj.core.errors import SimulationError
 
-__all__ = ["NetworkControls", "control_callback", "native_callback"]
+__all__ = ["NetworkControls", "compile_spec", "control_callback", "native_callback"]
 
 _COND = threading.Condition()  # guards the installed mjcb_control and the count below
 _NATIVE = {"users": 0, "prev": None}  # native blocks in progress; what they replaced
+_COMPILING = {"users": 0}  # compile_spec calls in progress
 
 
 @contextmanager
@@ -53,7 +58,7 @@ def control_callback(fn: Callable[[mujoco.MjModel, mujoco.MjData], None]) -> Ite
             errors.append(exc)
 
     with _COND:
-        _COND.wait_for(lambda: _NATIVE["users"] == 0)
+        _COND.wait_for(lambda: _NATIVE["users"] == 0 and _COMPILING["users"] == 0)
         prev = mujoco.get_mjcb_control()
         mujoco.set_mjcb_control(wrapped)
         try:
@@ -65,6 +70,22 @@ def control_callback(fn: Callable[[mujoco.MjModel, mujoco.MjData], None]) -> Ite
         if isinstance(exc, SimulationError):
             raise exc
         raise exc
+
+
+def compile_spec(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """``spec.compile()`` while no Python callback block (:func:`control_callback`) is in
+    progress on another thread: compiling calls ``mj_forward``, which would call that
+    run's callback with this model (and fail both). Waits for such a block to end and
+    keeps new ones out; native runs and other compilations go on meanwhile."""
+    with _COND:  # a Python callback block holds _COND for its whole run
+        _COMPILING["users"] += 1
+    try:
+        return spec.compile()
+    finally:
+        with _COND:
+            _COMPILING["users"] -= 1
+            if _COMPILING["users"] == 0:
+                _COND.notify_all()
 
 
 @contextmanager

@@ -31,6 +31,7 @@ import mujoco
 import numpy as np
 
 from railmj.contact.linear_wheelset import LinearWheelset
+from railmj.core.callbacks import compile_spec
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import ModelError, NetworkError
 from railmj.core.paths import mjcf_path
@@ -309,7 +310,7 @@ class Vehicle:
         self._add_sensors(spec)
         self.spec = spec
         try:
-            self.model = spec.compile()
+            self.model = compile_spec(spec)
         except ValueError as exc:
             raise ModelError(f"{self.kind} model does not compile: {exc}") from None
         m = self.model

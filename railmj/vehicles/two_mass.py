@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from railmj.core.callbacks import NetworkControls, control_callback
+from railmj.core.callbacks import NetworkControls, compile_spec, control_callback
 from railmj.core.errors import ModelError, ParameterError
 from railmj.core.paths import mjcf_path
 from railmj.core.schema import check_positive
@@ -79,7 +79,7 @@ def build_model_a(
     spec.tendon("K").stiffness = [check_positive("K", K, "N/m"), 0.0, 0.0]
     net = Network(parallel(spring("Ks"), inerter("b")), {"Ks": Ks, "b": b}, "Ks∥b")
     h = add_network(spec, net, ("x1", "x2"), "link", coupling=coupling)
-    model = spec.compile()
+    model = compile_spec(spec)
     return TwoMassModel(model, [h.bind(model)])
 
 
@@ -146,7 +146,7 @@ def build_model_b(
                 flywheel_pos=(0.5 * j, 1.0, -1.0),
             )
         )
-    model = spec.compile()
+    model = compile_spec(spec)
     return TwoMassModel(model, [h.bind(model) for h in handles])
 
 

@@ -139,3 +139,34 @@ def test_native_blocks_share_one_installation_and_hold_python_callbacks_off():
         assert d.qfrc_applied[veh.dof("y1")] != 0.0  # the native forces are applied
     t.join(timeout=10)
     assert entered.is_set()
+
+
+def test_a_model_compiles_on_another_thread_without_seeing_a_run_s_python_callback(md):
+    """Compiling runs mj_forward, which calls the installed mjcb_control: a compilation
+    on another thread while a Python callback block is in progress waits for the block
+    to end, so the run's callback never sees the other model (which failed both: the
+    compilation with "engine error: Python exception raised", simulate_many's threads)."""
+    from railmj.core.callbacks import compile_spec
+
+    m, d = md
+    seen, compiled = [], []
+
+    def fn(model, data):
+        seen.append(model is m)
+
+    def compile_other():
+        spec = mujoco.MjSpec.from_string(
+            "<mujoco><worldbody><body><joint type='slide'/><geom size='0.1'/></body>"
+            "</worldbody></mujoco>"
+        )
+        compiled.append(compile_spec(spec))
+
+    with control_callback(fn):
+        t = threading.Thread(target=compile_other)
+        t.start()
+        time.sleep(0.3)  # the compilation is waiting for this block
+        assert not compiled
+        mujoco.mj_forward(m, d)
+    t.join(timeout=30)
+    assert compiled and compiled[0].nq == 1
+    assert seen and all(seen)  # the callback saw its own model only
