@@ -64,3 +64,35 @@ def test_cli_validate_two_mass_json():
     assert out["passed"] and len(out["checks"]) >= 10
     for c in out["checks"]:
         assert c["error"] <= c["tolerance"] or c["at_least"]
+
+
+def _synopsis() -> dict[str, set[str]]:
+    """The README's command-line synopsis: the options each command lists."""
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## Command line", 1)[1].split("```", 2)[1]
+    opts: dict[str, set[str]] = {}
+    cmd = None
+    for line in block.splitlines():
+        m = re.match(r"railmj ([a-z-]+)", line)
+        if m:
+            cmd = m.group(1)
+            opts.setdefault(cmd, set())
+        if cmd and line.strip():
+            opts[cmd] |= set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", line))
+    opts.pop("--version", None)
+    return opts
+
+
+def test_the_readme_synopsis_lists_every_command_and_option_of_the_parser():
+    """Every command of ``railmj --help`` and every option of its ``--help`` is in the
+    README's synopsis, and the synopsis lists no option the parser does not have."""
+    import argparse
+
+    from railmj.cli.main import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    readme = _synopsis()
+    assert set(sub.choices) == set(readme) - {"--version"}
+    for name, parser in sub.choices.items():
+        have = {o for a in parser._actions for o in a.option_strings if o.startswith("--")}
+        assert readme[name] == have - {"--help"}, name
