@@ -49,8 +49,8 @@ def _cmd_check_model(args) -> int:
         print(f"tendons ({len(info['tendons'])}):")
         for t in info["tendons"]:
             print(
-                f"  {t['name']:<32} k={t['stiffness_N_per_m']:.4g} N/m  "
-                f"c={t['damping_Ns_per_m']:.4g} N s/m"
+                f"  {t['name']:<32} k={t['stiffness']:.4g} {t['stiffness_unit']}  "
+                f"c={t['damping']:.4g} {t['damping_unit']}"
             )
         print(f"equality constraints ({len(info['equalities'])}):")
         for e in info["equalities"]:

@@ -98,14 +98,17 @@ def _noise_scales(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
 
 def _ctrl_noise(model: mujoco.MjModel, rng: np.random.Generator, force_scale: float):
     """Random controls: uniform in a limited actuator's range, else normal with the
-    body force scale over the gear."""
+    body force scale over the actuator's gain and gear (its force per unit control)."""
     nu = model.nu
     if nu == 0:
         return None
     lo, hi = model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1]
     limited = np.asarray(model.actuator_ctrllimited, dtype=bool) & (hi > lo)
-    gear = np.abs(model.actuator_gear[:, 0])
-    scale = force_scale / np.where(gear > 0, gear, 1.0)
+    # force = gain x gear x control (x activation): a motor has gain 1; a realised
+    # spring-damper pair's actuator has its spring's k as gain and a length as control
+    # (the tendon's, in a run), so its noise is a force over k, not a force in metres
+    gain = np.abs(model.actuator_gear[:, 0] * model.actuator_gainprm[:, 0])
+    scale = force_scale / np.where(gain > 0, gain, 1.0)
 
     def draw():
         u = rng.normal(0.0, 1.0, nu) * scale
@@ -159,6 +162,20 @@ def _names(model, objtype, n) -> list[str]:
     return [mujoco.mj_id2name(model, objtype, i) or f"#{i}" for i in range(n)]
 
 
+def _rotational_tendon(model: mujoco.MjModel, i: int) -> bool:
+    """A fixed tendon over hinge joints only (an anti-roll bar's twist): its length is an
+    angle, its stiffness in N m/rad."""
+    adr, num = int(model.tendon_adr[i]), int(model.tendon_num[i])
+    joints = [
+        int(model.wrap_objid[w])
+        for w in range(adr, adr + num)
+        if model.wrap_type[w] == mujoco.mjtWrap.mjWRAP_JOINT
+    ]
+    return len(joints) == num > 0 and all(
+        model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE for j in joints
+    )
+
+
 def describe_model(model: mujoco.MjModel) -> dict:
     """Bodies, joints, tendons, equalities and flywheels of a compiled model."""
     O = mujoco.mjtObj
@@ -173,11 +190,14 @@ def describe_model(model: mujoco.MjModel) -> dict:
         )
     tendons = []
     for i in range(model.ntendon):
+        rot = _rotational_tendon(model, i)
         tendons.append(
             {
                 "name": mujoco.mj_id2name(model, O.mjOBJ_TENDON, i) or f"#{i}",
-                "stiffness_N_per_m": float(model.tendon_stiffness[i]),
-                "damping_Ns_per_m": float(model.tendon_damping[i]),
+                "stiffness": float(model.tendon_stiffness[i]),
+                "stiffness_unit": "N m/rad" if rot else "N/m",
+                "damping": float(model.tendon_damping[i]),
+                "damping_unit": "N m s/rad" if rot else "N s/m",
             }
         )
     eqs = []

@@ -87,7 +87,10 @@ def test_describe_model_lists_the_parts():
     info = describe_model(_model(1e4))
     assert info["bodies"] == ["world", "m"]
     assert info["joints"] == [{"name": "x", "type": "slide", "body": "m"}]
-    assert info["tendons"] == [{"name": "t", "stiffness_N_per_m": 300.0, "damping_Ns_per_m": 2.0}]
+    assert info["tendons"] == [
+        {"name": "t", "stiffness": 300.0, "stiffness_unit": "N/m", "damping": 2.0,
+         "damping_unit": "N s/m"}
+    ]  # fmt: skip
     assert [e["name"] for e in info["equalities"]] == ["e"]
     assert info["equalities"][0]["type"] == "joint"
     assert info["flywheels"] == []

@@ -3,6 +3,7 @@ runs 1 s of simulated time under random controls and random body forces (resampl
 every step, several seeds) without a MuJoCo warning or a non-finite state; and the
 check can fail: an unstable model, quiet at rest, is caught under the same input."""
 
+import re
 from pathlib import Path
 
 import mujoco
@@ -127,3 +128,42 @@ def test_exported_two_axle_models_compile_and_run(tmp_path, lay):
     flywheels = [model.body(i).name for i in range(model.nbody) if "flywheel" in model.body(i).name]
     assert len(flywheels) == 4 * n_inerters  # one per inerter per axle box
     assert _excite(model) == {}
+
+
+FOUR_AXLE = {
+    "default": [],  # the SX1 and trailing-arm bushes: spring-damper pairs (actuators)
+    "GN1 inerter bush": [  # study 3's inerter layout at primary_lateral
+        "vehicle.suspension.primary_lateral.layout=GN1",
+        *(
+            f"vehicle.suspension.primary_lateral.{k}={v}"
+            for k, v in {
+                "ky": 1.752e6,
+                "k1": 4.87e6,
+                "k2": 0.0,
+                "k3": "inf",
+                "k4": 1e7,
+                "c": 5e4,
+                "b": 1980.0,
+            }.items()
+        ),  # fmt: skip
+    ],
+}
+
+
+@pytest.mark.parametrize("case", sorted(FOUR_AXLE))
+def test_exported_four_axle_models_pass_the_model_check(tmp_path, case):
+    """The exported four-axle (its bushes' spring-damper actuators, an inerter layout's
+    flywheels) runs 1 s under the check's random input without a warning: the control
+    noise of a spring-damper actuator is a force over its spring's k (a length), not a
+    force in metres (which gave BADQVEL); the anti-roll bar is listed in N m/rad."""
+    from tests.clihelp import railmj
+
+    out = tmp_path / "m.xml"
+    sets = [f"--set={s}" for s in FOUR_AXLE[case]]
+    r = railmj("export-model", "examples/four_axle_ride.toml", *sets, "--out", out)
+    assert r.returncode == 0, r.stderr
+    model = load_model(out)
+    assert model.nu > 0  # the spring-damper pairs' actuators are in the export
+    assert _excite(model) == {}
+    listing = railmj("check-model", out).stdout
+    assert re.search(r"anti_roll_bar/1/t0 +k=2\.5e\+06 N m/rad", listing), listing
