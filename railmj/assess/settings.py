@@ -201,6 +201,7 @@ def merge_settings(raw: dict, line: Sequence | None, line_source: str | None) ->
     pk = dict(pk)
     cfg_line = pk.pop("line", None)
     table["peak_counting"] = pk
+    _cants_as_heights(table)
     settings = validate(table, assess_schema(), "assess.")
     if cfg_line is not None:
         settings["peak_counting"]["line"] = check_acceptance_line(
@@ -221,6 +222,38 @@ def merge_settings(raw: dict, line: Sequence | None, line_source: str | None) ->
             f"{len(fr['speeds'])} values"
         )
     return settings
+
+
+def _cants_as_heights(table: dict) -> None:
+    """The cases' cant as the settings hold it, heights [m]: a case may give its cant
+    as ``cant`` [rad] (as a track's curve does) instead of ``cant_height`` [m], not both
+    (``friendliness.cants`` [rad] for ``cant_heights``)."""
+    from railmj.core.schema import Num, NumList
+    from railmj.track.geometry import MAX_CANT, cant_height
+
+    angle = Num("rad", lo=0.0, hi=MAX_CANT, hi_open=True)
+    for case, rad, metres in (
+        ("curve", "cant", "cant_height"),
+        ("kink", "cant", "cant_height"),
+        ("friendliness", "cants", "cant_heights"),
+    ):
+        t = table.get(case)
+        if not isinstance(t, Mapping) or rad not in t:
+            continue
+        where = f"assess.{case}."
+        if metres in t:
+            raise ConfigError(
+                f"{where}{rad} [rad] and {where}{metres} [m] are two ways of giving one "
+                f"cant: give one, got both"
+            )
+        t = dict(t)
+        value = t.pop(rad)
+        if case == "friendliness":
+            values = NumList(angle, min_length=1).check(where + rad, value)
+            t[metres] = [cant_height(c) for c in values]
+        else:
+            t[metres] = cant_height(angle.check(where + rad, value))
+        table[case] = t
 
 
 def kink_steady_start(span: float) -> float:

@@ -21,7 +21,13 @@ from .base import Track, TrackSample, keyword_factory
 
 #: Nominal lateral distance between the rail contact points [m] for cant heights.
 TRACK_WIDTH = 1.5
-_MAX_CANT = 0.5  # rad; anything larger is surely a unit error (mm given as rad)
+#: the largest cant railmj takes [rad]: anything larger is surely a unit error (mm as rad)
+MAX_CANT = 0.5
+_MAX_CANT_HEIGHT = 0.25  # m; railways allow up to ~0.2 m: more is a height in mm
+#: plausible curve radii [m]: below, a wheelset cannot run; above, a radius in mm
+_RADIUS_RANGE = (10.0, 1e5)
+#: the longest curve segment railmj takes [m] (100 km): more is a length in mm
+_MAX_SEGMENT = 1e5
 _MAX_KINK = 0.1  # m; likewise for a kink amplitude given in mm
 
 
@@ -38,6 +44,18 @@ def cant_angle(height: float, track_width: float = TRACK_WIDTH) -> float:
             f"height must be below track_width = {track_width!r} m, got {height!r} m"
         )
     return math.asin(height / track_width)
+
+
+def cant_height(cant: float, track_width: float = TRACK_WIDTH) -> float:
+    """Cant height [m] over ``track_width`` [m] of a cant angle ``cant`` [rad] (the
+    inverse of :func:`cant_angle`).
+
+    >>> round(cant_height(cant_angle(0.100)), 12)
+    0.1
+    """
+    cant = check_finite("cant", cant, "rad")
+    track_width = check_positive("track_width", track_width, "m")
+    return track_width * math.sin(cant)
 
 
 def cant_deficiency(
@@ -79,7 +97,8 @@ class Curve(Track):
         Steady radius [m]; the sign gives the direction (positive = left curve).
     cant : float
         Steady cant [rad], >= 0, banked towards the inside of the curve; the sample's
-        ``cant`` carries the curve's sign.  Use :func:`cant_angle` for a height in m.
+        ``cant`` carries the curve's sign. A config may give ``cant_height`` [m] instead
+        (:func:`cant_from`).
     straight_in, transition_in, steady, transition_out, straight_out : float
         Segment lengths [m]; transitions must be > 0, the others >= 0.
 
@@ -107,19 +126,32 @@ class Curve(Track):
         straight_out: float = 0.0,
     ) -> None:
         self.radius = check_finite("curve.radius", radius, "m")
-        if self.radius == 0:
-            raise ParameterError("curve.radius must be nonzero [m] (sign = direction), got 0 m")
-        self.cant = check_positive("curve.cant", cant, "rad", allow_zero=True)
-        if self.cant >= _MAX_CANT:
+        lo, hi = _RADIUS_RANGE
+        if not lo <= abs(self.radius) <= hi:
             raise ParameterError(
-                f"curve.cant must be < {_MAX_CANT} [rad], got {cant!r} rad "
-                "(for a height in m use cant_angle)"
+                f"curve.radius must be {lo:g} to {hi:g} m in magnitude (sign = direction), "
+                f"got {radius!r} m" + (" (a radius in mm?)" if abs(self.radius) > hi else "")
             )
-        self.straight_in = check_positive("curve.straight_in", straight_in, "m", allow_zero=True)
-        self.transition_in = check_positive("curve.transition_in", transition_in, "m")
-        self.steady = check_positive("curve.steady", steady, "m", allow_zero=True)
-        self.transition_out = check_positive("curve.transition_out", transition_out, "m")
-        self.straight_out = check_positive("curve.straight_out", straight_out, "m", allow_zero=True)
+        self.cant = check_positive("curve.cant", cant, "rad", allow_zero=True)
+        if self.cant >= MAX_CANT:
+            raise ParameterError(
+                f"curve.cant must be < {MAX_CANT} [rad], got {cant!r} rad "
+                "(for a height give curve.cant_height [m])"
+            )
+
+        def length(name: str, v: float, zero: bool) -> float:
+            x = check_positive(f"curve.{name}", v, "m", allow_zero=zero)
+            if x > _MAX_SEGMENT:
+                raise ParameterError(
+                    f"curve.{name} must be <= {_MAX_SEGMENT:g} [m], got {v!r} m (a length in mm?)"
+                )
+            return x
+
+        self.straight_in = length("straight_in", straight_in, True)
+        self.transition_in = length("transition_in", transition_in, False)
+        self.steady = length("steady", steady, True)
+        self.transition_out = length("transition_out", transition_out, False)
+        self.straight_out = length("straight_out", straight_out, True)
         a = self.straight_in
         b = a + self.transition_in
         c = b + self.steady
@@ -192,8 +224,33 @@ class Curve(Track):
 _CURVE_BY_LENGTHS = keyword_factory(Curve, "curve")
 
 
+def cant_from(config: Mapping[str, Any], where: str) -> Mapping[str, Any]:
+    """``config`` with its cant as ``cant`` [rad]: railmj takes the cant either as the
+    angle ``cant`` [rad] or as the height ``cant_height`` [m] of the outer rail over
+    :data:`TRACK_WIDTH` (``cant = asin(cant_height / TRACK_WIDTH)``), not both; ``where``
+    names the table in errors."""
+    if "cant_height" not in config:
+        return config
+    if "cant" in config:
+        raise ParameterError(
+            f"{where}cant [rad] and {where}cant_height [m] are two ways of giving one cant: "
+            f"give one, got both ({config['cant']!r} rad and {config['cant_height']!r} m)"
+        )
+    height = check_positive(f"{where}cant_height", config["cant_height"], "m", allow_zero=True)
+    if height > _MAX_CANT_HEIGHT:
+        raise ParameterError(
+            f"{where}cant_height must be <= {_MAX_CANT_HEIGHT} [m], got {height!r} m "
+            "(a height in mm?)"
+        )
+    out = {k: v for k, v in config.items() if k != "cant_height"}
+    out["cant"] = cant_angle(height)
+    return out
+
+
 def curve_factory(config: Mapping[str, Any]) -> Curve:
-    """Build a ``curve`` from lengths [m] or from ``speed`` [m/s] and ``times`` [s]."""
+    """Build a ``curve`` from lengths [m] or from ``speed`` [m/s] and ``times`` [s]; its
+    cant as ``cant`` [rad] or ``cant_height`` [m] (:func:`cant_from`)."""
+    config = cant_from(config, "curve.")
     if "times" in config or "speed" in config:
         check_kind_keys(
             "curve",

@@ -68,3 +68,25 @@ def test_the_minimum_counts_are_settings_with_documented_defaults():
     doc = (EXAMPLE.parents[1] / "docs" / "acceptance.md").read_text()
     assert f"| `assess.peak_counting.min_peaks` | {MIN_PEAKS} |" in doc
     assert f"| `assess.stability.min_windows` | {MIN_WINDOWS} |" in doc
+
+
+def test_a_case_s_cant_as_an_angle_or_as_a_height_not_both():
+    """assess takes a curve's cant as a track does: ``cant`` [rad] or ``cant_height``
+    [m] (``friendliness.cants`` or ``cant_heights``), held as heights, never both."""
+    import math
+
+    from railmj.assess.settings import merge_settings
+    from railmj.core.errors import ConfigError, ParameterError
+
+    def settings(table):
+        return merge_settings({"assess": table}, None, None)
+
+    fr = {"cants": [0.1, 0.05], "radii": [300.0, 600.0], "speeds": [20.0, 25.0]}
+    s = settings({"curve": {"cant": math.asin(0.1 / 1.5)}, "friendliness": fr})
+    assert s["curve"]["cant_height"] == pytest.approx(0.1, rel=1e-14)
+    want = [1.5 * math.sin(0.1), 1.5 * math.sin(0.05)]
+    assert s["friendliness"]["cant_heights"] == pytest.approx(want, rel=1e-15)
+    with pytest.raises(ConfigError, match=r"assess.kink.cant \[rad\] and assess.kink.cant_height"):
+        settings({"kink": {"cant": 0.05, "cant_height": 0.1}})
+    with pytest.raises(ParameterError, match=r"assess.curve.cant must be in \[0, 0.5\) \[rad\]"):
+        settings({"curve": {"cant": 100.0}})

@@ -76,8 +76,8 @@ def test_curve_from_times_is_lengths_at_speed():
 @pytest.mark.parametrize(
     "kw,exc,fragments",
     [
-        ({"radius": 0.0}, ParameterError, ["curve.radius", "nonzero", "[m]"]),
-        ({"cant": 0.6}, ParameterError, ["curve.cant", "< 0.5", "rad", "cant_angle"]),
+        ({"radius": 0.0}, ParameterError, ["curve.radius", "10 to 100000 m", "got 0.0 m"]),
+        ({"cant": 0.6}, ParameterError, ["curve.cant", "< 0.5", "rad", "curve.cant_height [m]"]),
         ({"cant": -0.1}, ParameterError, ["curve.cant", "rad"]),
         ({"transition_in": 0.0}, ParameterError, ["curve.transition_in", "m"]),
         ({"steady": -1.0}, ParameterError, ["curve.steady", "m"]),
@@ -161,3 +161,28 @@ def test_kink_peak_and_slope():
     slope = 0.0117 / 3.0  # ≈ 0.0039 rad, the reference gradient
     assert_allclose(smp.lateral_ds, [0, slope, slope, -slope, -slope, 0, 0], rtol=1e-14)
     assert slope == pytest.approx(0.0039)
+
+
+def test_a_curve_s_cant_as_an_angle_or_as_a_height_not_both():
+    """``cant_height`` [m] over the 1.5 m track width is ``cant = asin(h / 1.5)`` [rad]:
+    the same track either way; both at once, a height in mm, a radius or a length in mm
+    are refused naming the field and the unit."""
+    from railmj.track.geometry import cant_height
+
+    base = {"kind": "curve", "radius": 600.0, "transition_in": 50.0, "steady": 100.0,
+            "transition_out": 50.0}  # fmt: skip
+    s = np.linspace(0.0, 200.0, 41)
+    by_height = make_track({**base, "cant_height": 0.1}).sample(s)
+    by_angle = make_track({**base, "cant": math.asin(0.1 / 1.5)}).sample(s)
+    np.testing.assert_array_equal(by_height.cant, by_angle.cant)
+    assert cant_height(cant_angle(0.128)) == pytest.approx(0.128, rel=1e-15)
+    with pytest.raises(ParameterError, match=r"curve.cant \[rad\] and curve.cant_height \[m\]"):
+        make_track({**base, "cant": 0.05, "cant_height": 0.1})
+    with pytest.raises(ParameterError, match=r"curve.cant_height must be <= 0.25 \[m\], got 100"):
+        make_track({**base, "cant_height": 100})
+    with pytest.raises(
+        ParameterError, match=r"curve.radius .* got 600000.0 m \(a radius in mm\?\)"
+    ):
+        make_track({**base, "radius": 6e5})
+    with pytest.raises(ParameterError, match=r"curve.steady must be <= 100000 \[m\]"):
+        make_track({**base, "steady": 1e6})
