@@ -87,10 +87,11 @@ def nonlinear_spec(src: Any, job: Job) -> dict:
             "[nonlinear] re-evaluates the ride constraints of constraints.grid: the job has none"
         )
     kind = job.objective["kind"]
-    if kind not in ("element", "rms"):
+    if kind != "element":
         raise ConfigError(
-            f"[nonlinear] takes objective 'element' or 'rms', got {kind!r} (the other "
-            "objectives are the frequency method's or need tracks of their own)"
+            f"[nonlinear] takes objective 'element' (a design value, the same on either "
+            f"contact), got {kind!r}: a ride objective's linear and nonlinear values are "
+            "not comparable, and its nonlinear run is not implemented"
         )
     nc = len(grid["conicities"])
     if cc is None:
@@ -246,12 +247,6 @@ def _tasks(cfg: Mapping, spec: Mapping, points: Sequence[Mapping]) -> list[dict]
     ]
 
 
-def _objective_point(job: Job) -> dict:
-    """The objective run of an ``rms`` objective: the base speed, the stage's contact
-    (no conicity table)."""
-    return {"speed": float(job.base.get("simulation", {}).get("speed", 30.0)), "objective": True}
-
-
 def _reduce(
     job: Job, cfg: Mapping, x: Sequence[float], runs: Sequence[Mapping], points, ref
 ) -> dict:
@@ -272,11 +267,8 @@ def _reduce(
         )
         return out
     rms = [r["rms"] for r in runs[: len(points)]]
-    if job.objective["kind"] == "element":
-        path = _expand(job.objective["parameter"], _sites_of(cfg))
-        obj = float(_get(cfg["vehicle"], path))
-    else:
-        obj = float(runs[len(points)]["rms"])
+    path = _expand(job.objective["parameter"], _sites_of(cfg))
+    obj = float(_get(cfg["vehicle"], path))
     g = [rms[k] / ref[k] - p["max_ratio"] for k, p in enumerate(points)]
     static = job.constraints.get("static_stiffness", {})
     if static:
@@ -290,28 +282,19 @@ def _reduce(
 
 
 class _Stage:
-    """The stage's runs on the executor: a batch of candidates, each at every point
-    (and the objective run), as one map of single runs."""
+    """The stage's runs on the executor: a batch of candidates, each at every point, as
+    one map of single runs."""
 
     def __init__(self, job: Job, spec: Mapping, points: Sequence[Mapping], executor):
         self.job, self.spec, self.points, self.executor = job, spec, list(points), executor
-        self.extra = [_objective_point(job)] if job.objective["kind"] == "rms" else []
         self.ref: list[float] | None = None
         self.evaluations = 0
         self.runs = 0
 
-    def _all_tasks(self, cfg: Mapping) -> list[dict]:
-        tasks = _tasks(cfg, self.spec, self.points)
-        for p in self.extra:
-            tasks.append(
-                {"config": stage_config(cfg, self.spec), "speed": p["speed"], "contact": {}}
-            )
-        return tasks
-
     def runs_of(self, cfgs: Sequence[Mapping]) -> list[list[dict]]:
         """Every run of the candidates ``cfgs`` (one map over the executor), per candidate."""
-        per = len(self.points) + len(self.extra)
-        tasks = [t for c in cfgs for t in self._all_tasks(c)]
+        per = len(self.points)
+        tasks = [t for c in cfgs for t in _tasks(c, self.spec, self.points)]
         runs = self.executor.map(run_point, tasks)
         self.runs += len(tasks)
         return [runs[i * per : (i + 1) * per] for i in range(len(cfgs))]
@@ -417,7 +400,7 @@ def run_stage(job: Job, states: Sequence, executor, log: Callable[[str], None]) 
             rechecked[si].append(stage.reduce(cfgs[k], x, runs[k]))
             k += 1
     log(f"nonlinear stage: base vehicle and {k - 1} top designs re-evaluated")
-    ref_obj = _base_objective(job, stage.ref)
+    ref_obj = _base_objective(job)
     out_searches = []
     for si in chosen:
         se = job.searches[si]
@@ -466,15 +449,12 @@ def run_stage(job: Job, states: Sequence, executor, log: Callable[[str], None]) 
     }
 
 
-def _base_objective(job: Job, ref: Sequence[float]) -> float:
-    """The base vehicle's objective on the stage's evaluation (the element's value, or
-    its RMS at the objective run)."""
-    if job.objective["kind"] == "element":
-        path = _expand(job.objective["parameter"], _sites_of(job.base))
-        from railmj.optimise.design import _vehicle_table
+def _base_objective(job: Job) -> float:
+    """The base vehicle's objective: the element's value in its vehicle table."""
+    from railmj.optimise.design import _vehicle_table
 
-        return float(_get(_vehicle_table(job.base, {}), path))
-    return float(ref[-1])
+    path = _expand(job.objective["parameter"], _sites_of(job.base))
+    return float(_get(_vehicle_table(job.base, {}), path))
 
 
 def kept(base: float, linear: float, nonlinear: float) -> float | None:

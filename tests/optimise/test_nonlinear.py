@@ -98,7 +98,7 @@ def test_bad_values_are_refused_naming_field_value_and_unit(change, error, text)
     assert text in str(exc.value)
 
 
-def test_the_stage_needs_a_grid_and_a_contact():
+def test_the_stage_needs_a_grid_a_contact_and_an_element_objective():
     job = _job()
     del job["nonlinear"]["contact"]
     with pytest.raises(ConfigError, match="nonlinear.contact is missing"):
@@ -106,6 +106,11 @@ def test_the_stage_needs_a_grid_and_a_contact():
     job = _job()
     job["constraints"] = {}
     with pytest.raises(ConfigError, match="constraints.grid: the job has none"):
+        load_job(job)
+    job = _job()
+    job["job"]["objective"] = "rms"
+    del job["objective"]
+    with pytest.raises(ConfigError, match="takes objective 'element'.*got 'rms'"):
         load_job(job)
 
 
