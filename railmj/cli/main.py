@@ -156,6 +156,11 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    for opt in _PATH_OPTIONS:  # an empty path is a mistake, not "no path"
+        v = getattr(args, opt.lstrip("-").replace("-", "_"), None)
+        if isinstance(v, str) and not v.strip():
+            print(f"railmj {args.command}: error: {opt} must not be empty, got {v!r}", file=sys.stderr)
+            return 2
     try:
         from railmj.core.errors import install_mujoco_warnings
 
@@ -185,6 +190,9 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 1
 
+
+#: the options of every command that name a file or a folder
+_PATH_OPTIONS = ("--out", "--rerun", "--plot", "--acceptance-line", "--scheduler")
 
 #: the exit status of a command whose output pipe was closed: 128 + SIGPIPE, what a shell
 #: reports for a tool that SIGPIPE stopped

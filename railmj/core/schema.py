@@ -105,7 +105,12 @@ class Num:
         if not is_number(v):
             also = ' or "auto"' if self.auto else ""
             raise ConfigError(f"{where} must be a number [{self.unit}]{also}, got {v!r}")
-        x = float(v)
+        try:
+            x = float(v)
+        except OverflowError:  # an integer of hundreds of digits
+            raise ParameterError(
+                f"{where} must be finite [{self.unit}], got an integer of {len(str(v))} digits"
+            ) from None
         if math.isnan(x) or (math.isinf(x) and not (self.inf_ok and x > 0)):
             raise ParameterError(f"{where} must be finite [{self.unit}], got {v!r}")
         bad = (self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo))) or (

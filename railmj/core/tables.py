@@ -36,6 +36,8 @@ def load_toml(path: str | Path, what: str = "config file") -> dict[str, Any]:
             data = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{what} {str(p)!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{what} {str(p)!r} nests its tables or arrays too deeply") from None
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{what} {str(p)!r} is not UTF-8 text: {exc}") from None
     except OSError as exc:
@@ -48,6 +50,8 @@ def parse_set(item: str) -> tuple[list[str], Any]:
     if "=" not in item:
         raise ConfigError(f"--set needs dotted.key=value, got {item!r}")
     key, raw = item.split("=", 1)
+    if "\n" in raw or "\r" in raw:
+        raise ConfigError(f"--set {key.strip()}: a value is one line, got {raw!r}")
     key = key.strip()
     if not key or any(not part for part in key.split(".")):
         raise ConfigError(f"--set key must be dotted names like speed or track.seed, got {key!r}")

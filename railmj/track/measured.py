@@ -131,6 +131,8 @@ def read_measured_csv(
             )
         for c, (name, cell) in enumerate(zip(header, cells, strict=True)):
             try:
+                if "_" in cell:  # Python's float() reads 1_0 as 10; a CSV number has no _
+                    raise ValueError(cell)
                 value = float(cell)
             except ValueError:
                 raise TrackError(
@@ -157,8 +159,9 @@ def read_measured_csv(
             f"{where}, line {rows[r][0]}: s must be strictly increasing, got "
             f"{float(s[r])!r} m after {float(s[r - 1])!r} m"
         )
-    if np.any(steps < MIN_STEP):
-        r = int(np.argmax(steps < MIN_STEP)) + 1
+    short = steps < MIN_STEP * (1.0 - 1e-9)  # 1 mm spacing written in metres is 0.000999...
+    if np.any(short):
+        r = int(np.argmax(short)) + 1
         raise TrackError(
             f"{where}, line {rows[r][0]}: s steps by {float(steps[r - 1])!r} m from the line "
             f"before, less than the smallest step {MIN_STEP:g} m"

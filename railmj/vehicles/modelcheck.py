@@ -77,6 +77,8 @@ def check_steps(model: mujoco.MjModel, duration: float) -> int:
     """The steps of a check of ``duration`` [s], refused above :data:`MAX_CHECK_STEPS`."""
     duration = DURATION.check("--duration", duration)
     dt = float(model.opt.timestep)
+    if not dt > 0.0 or not math.isfinite(dt):
+        raise ModelError(f"the model's option timestep must be > 0 [s], got {dt!r} s")
     n = max(1, math.ceil(duration / dt - 1e-9))
     if n > MAX_CHECK_STEPS:
         raise ResourceError(

@@ -72,6 +72,7 @@ CSV_CASES = [
     ("text", _csv(change=(7, 1, "abc")), ["line 9", "'lateral_mm'", "not a number", "'abc'"]),
     ("blank-cell", _csv(change=(7, 2, " ")), ["line 9", "'vertical_mm'", "not a number"]),
     ("decimal-comma", _csv(change=(7, 1, '"1,5"')), ["line 9", "not a number", "'1,5'"]),
+    ("underscore", _csv(change=(7, 1, "1_0")), ["line 9", "not a number", "'1_0'"]),
     ("s-huge", _csv(change=(400, 0, "1e300")), ["'s'", "1e300 m", "±1e+09 m"]),
     ("s-nan", _csv(change=(3, 0, "nan")), ["line 5", "'s'", "finite"]),
     ("s-decreasing", _csv(change=(10, 0, "1.0")), ["line 12", "strictly increasing", "1.0 m"]),
@@ -363,6 +364,12 @@ MODEL_CASES = [
         ["nanpos.xml", "non-finite", "body_pos"],
     ),
     (
+        "zero-timestep.xml",
+        '<mujoco><option timestep="0"/><worldbody><body><joint type="slide"/>'
+        '<geom size="1"/></body></worldbody></mujoco>',
+        ["timestep must be > 0 [s]", "got 0.0 s"],
+    ),
+    (
         "infmass.xml",
         '<mujoco><worldbody><body><joint type="slide"/>'
         '<inertial pos="0 0 0" mass="inf" diaginertia="1 1 1"/></body></worldbody></mujoco>',
@@ -586,3 +593,33 @@ def test_mujoco_warnings_stay_out_of_the_working_folder(tmp_path):
     assert "WARNING" not in r.stdout + r.stderr and "Nan, Inf" not in r.stdout + r.stderr
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["base.toml"]
+
+
+def test_a_measured_track_at_exactly_the_smallest_step_is_read(tmp_path):
+    """1 mm spacing written in metres (0.001, 0.002, ...) differs from 0.001 m by
+    round-off: it is the smallest step, not below it."""
+    path = tmp_path / "t.csv"
+    rows = [f"{i * 0.001!r},{0.1 * np.sin(i / 50.0):.4f}" for i in range(400)]
+    path.write_text("s,lateral_mm\n" + "\n".join(rows) + "\n")
+    s, channels = read_measured_csv(path)
+    assert s.size == 400 and "lateral" in channels
+
+
+@pytest.mark.parametrize(
+    "args,names",
+    [
+        (["--set", "simulation.speed=" + "9" * 400], ["simulation.speed", "400 digits"]),
+        (["--set", "simulation.speed=3\n4"], ["--set simulation.speed", "one line"]),
+        (["--out", ""], ["--out must not be empty"]),
+        (["--rerun", " "], ["--rerun must not be empty"]),
+    ],
+    ids=["400-digit-integer", "newline-in-set", "empty-out", "blank-rerun"],
+)
+def test_bad_command_line_values_are_refused(box, args, names):
+    cfg = box.write("run.toml", "[simulation]\nduration = 1.0\nsettle = 0.5\n")
+    refused(box.call("run", cfg, *args), *names)
+
+
+def test_a_config_nested_too_deeply_is_refused(box):
+    cfg = box.write("deep.toml", "x = " + "[" * 3000 + "]" * 3000 + "\n")
+    refused(box.call("run", cfg), "deep.toml", "nests its tables or arrays too deeply")
