@@ -50,6 +50,7 @@ __all__ = [
     "cli_type",
     "is_number",
     "positive",
+    "shown",
     "scalar_out",
     "validate",
 ]
@@ -67,6 +68,20 @@ REQUIRED = _Required()
 def is_number(v: Any) -> bool:
     """An int or a float, not a bool (NaN and inf included: see :class:`Num`)."""
     return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+#: the longest value a message echoes [characters]
+SHOWN = 80
+
+
+def shown(value: Any) -> str:
+    """``repr(value)`` for a message, cut to :data:`SHOWN` characters (a list of a
+    million numbers is named by its start and its size, not echoed whole)."""
+    text = repr(value)
+    if len(text) <= SHOWN:
+        return text
+    size = f"{len(value)} items, " if hasattr(value, "__len__") else ""
+    return f"{text[: SHOWN - 20]}... ({size}{len(text)} characters)"
 
 
 def did_you_mean(name: Any, known: Iterable[Any]) -> str:
@@ -104,7 +119,7 @@ class Num:
             return "auto"
         if not is_number(v):
             also = ' or "auto"' if self.auto else ""
-            raise ConfigError(f"{where} must be a number [{self.unit}]{also}, got {v!r}")
+            raise ConfigError(f"{where} must be a number [{self.unit}]{also}, got {shown(v)}")
         try:
             x = float(v)
         except OverflowError:  # an integer of hundreds of digits
@@ -112,7 +127,7 @@ class Num:
                 f"{where} must be finite [{self.unit}], got an integer of {len(str(v))} digits"
             ) from None
         if math.isnan(x) or (math.isinf(x) and not (self.inf_ok and x > 0)):
-            raise ParameterError(f"{where} must be finite [{self.unit}], got {v!r}")
+            raise ParameterError(f"{where} must be finite [{self.unit}], got {shown(v)}")
         bad = (self.lo is not None and (x < self.lo or (self.lo_open and x == self.lo))) or (
             self.hi is not None and (x > self.hi or (self.hi_open and x == self.hi))
         )
@@ -124,7 +139,9 @@ class Num:
             else:
                 br = "(" if self.lo_open else "["
                 want = f"in {br}{self.lo:g}, {self.hi:g}{')' if self.hi_open else ']'}"
-            raise ParameterError(f"{where} must be {want} [{self.unit}], got {v!r} {self.unit}")
+            raise ParameterError(
+                f"{where} must be {want} [{self.unit}], got {shown(v)} {self.unit}"
+            )
         return x
 
 
@@ -148,7 +165,7 @@ class Int:
         if isinstance(v, float) and math.isfinite(v) and v == int(v):
             v = int(v)
         if not isinstance(v, int) or isinstance(v, bool):
-            raise ConfigError(f"{where} must be an integer [{self.unit}], got {v!r}")
+            raise ConfigError(f"{where} must be an integer [{self.unit}], got {shown(v)}")
         if (self.lo is not None and v < self.lo) or (self.hi is not None and v > self.hi):
             if self.hi is None:
                 want = f">= {self.lo}"
@@ -156,7 +173,7 @@ class Int:
                 want = f"<= {self.hi}"
             else:
                 want = f"in [{self.lo}, {self.hi}]"
-            raise ParameterError(f"{where} must be an integer {want} [{self.unit}], got {v!r}")
+            raise ParameterError(f"{where} must be an integer {want} [{self.unit}], got {shown(v)}")
         return v
 
 
@@ -173,15 +190,17 @@ class NumList:
 
     def check(self, where: str, v: Any) -> list[float]:
         if not isinstance(v, list | tuple):
-            raise ConfigError(f"{where} must be a list of numbers [{self.item.unit}], got {v!r}")
+            raise ConfigError(
+                f"{where} must be a list of numbers [{self.item.unit}], got {shown(v)}"
+            )
         if self.length is not None and len(v) != self.length:
             raise ConfigError(
-                f"{where} must have {self.length} values [{self.item.unit}], got {list(v)!r}"
+                f"{where} must have {self.length} values [{self.item.unit}], got {shown(list(v))}"
             )
         if len(v) < self.min_length:
             raise ConfigError(
                 f"{where} needs at least {self.min_length} values [{self.item.unit}], "
-                f"got {list(v)!r}"
+                f"got {shown(list(v))}"
             )
         if self.max_length is not None and len(v) > self.max_length:
             raise ConfigError(
@@ -202,7 +221,7 @@ class Choice:
     def check(self, where: str, v: Any) -> str:
         if not isinstance(v, str) or v not in self.options:
             raise ConfigError(
-                f"{where} must be one of {list(self.options)}, got {v!r}"
+                f"{where} must be one of {list(self.options)}, got {shown(v)}"
                 + did_you_mean(v, self.options)
             )
         return v
@@ -217,7 +236,7 @@ class Text:
 
     def check(self, where: str, v: Any) -> str:
         if not isinstance(v, str):
-            raise ConfigError(f"{where} must be a string, got {v!r}")
+            raise ConfigError(f"{where} must be a string, got {shown(v)}")
         return v
 
 
@@ -230,7 +249,7 @@ class Names:
 
     def check(self, where: str, v: Any) -> list[str]:
         if not isinstance(v, list | tuple) or not all(isinstance(x, str) for x in v):
-            raise ConfigError(f"{where} must be a list of names, got {v!r}")
+            raise ConfigError(f"{where} must be a list of names, got {shown(v)}")
         return list(v)
 
 
@@ -243,7 +262,7 @@ class Flag:
 
     def check(self, where: str, v: Any) -> bool:
         if not isinstance(v, bool):
-            raise ConfigError(f"{where} must be true or false, got {v!r}")
+            raise ConfigError(f"{where} must be true or false, got {shown(v)}")
         return v
 
 
@@ -256,7 +275,7 @@ class Table:
 
     def check(self, where: str, v: Any) -> dict:
         if not isinstance(v, Mapping):
-            raise ConfigError(f"{where} must be a table, got {v!r}")
+            raise ConfigError(f"{where} must be a table, got {shown(v)}")
         return dict(v)
 
 
@@ -291,7 +310,7 @@ def validate(data: Any, schema: Mapping[str, Any], where: str = "") -> dict:
     """
     label = where.rstrip(".") or "the top level"
     if not isinstance(data, Mapping):
-        raise ConfigError(f"{label} must be a table, got {data!r}")
+        raise ConfigError(f"{label} must be a table, got {shown(data)}")
     unknown = [k for k in data if k not in schema]
     if unknown:
         raise ConfigError(
@@ -333,7 +352,9 @@ ANY = _Any()
 def check_keys(config: Mapping, allowed: Mapping, where: str = "") -> None:
     """Raise ConfigError for any key of ``config`` not in ``allowed`` (recursively)."""
     if not isinstance(config, Mapping):
-        raise ConfigError(f"{where.rstrip('.') or 'the top level'} must be a table, got {config!r}")
+        raise ConfigError(
+            f"{where.rstrip('.') or 'the top level'} must be a table, got {shown(config)}"
+        )
     for k, v in config.items():
         if k not in allowed:
             raise ConfigError(

@@ -303,3 +303,13 @@ def test_a_mistyped_key_or_choice_gets_a_did_you_mean():
         S.validate({"speed": 3.0, "law": "polack"}, schema, "contact.")
     with pytest.raises(ConfigError, match=r"'track.seeed' \(did you mean 'seed'\?\)"):
         S.check_keys({"seeed": 1}, {"seed": None, "kind": None}, "track.")
+
+
+def test_a_message_echoes_a_long_value_cut_to_its_start_and_size():
+    """A list of a million numbers is refused naming the field and its size, not in a
+    message of megabytes."""
+    with pytest.raises(ConfigError) as info:
+        S.Num("m").check("track.length", [0.5] * 1_000_000)
+    msg = str(info.value)
+    assert len(msg) < 200 and "track.length" in msg and "1000000 items" in msg
+    assert S.shown([1, 2]) == "[1, 2]"
