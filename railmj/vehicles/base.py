@@ -35,7 +35,7 @@ from railmj.core.callbacks import compile_spec
 from railmj.core.constants import GRAVITY
 from railmj.core.errors import ModelError, NetworkError
 from railmj.core.paths import mjcf_path
-from railmj.core.schema import check_positive
+from railmj.core.schema import Num, check_positive, positive
 from railmj.networks.layouts import layout
 from railmj.networks.network import Network
 from railmj.networks.realise import (
@@ -153,7 +153,7 @@ def profile_contact_schema() -> dict:
     """``vehicle.contact.profiles``: the real-profile contact of every vehicle
     (used when ``vehicle.contact.kind = "profiles"``)."""
     from railmj.contact.profile_wheelset import LAWS
-    from railmj.core.schema import Choice, Num, Text
+    from railmj.core.schema import Choice, Text
 
     return {
         "wheel": Text(default="S1002"),
@@ -170,6 +170,18 @@ def profile_contact_schema() -> dict:
     }
 
 
+#: the largest value a vehicle's data file may give a physical field, by unit: far above
+#: any railway vehicle (a 1000 t carbody, 100 m), so that only a unit error (g for kg,
+#: mm for m) or a typo (1e30) is refused
+PLAUSIBLE_MAX = {"kg": 1e6, "kg m^2": 1e8, "m": 100.0, "N": 1e9, "Pa": 1e13, "N/m": 1e12}
+
+
+def physical(unit: str, **kw) -> Num:
+    """A vehicle's positive physical field: > 0 and at most :data:`PLAUSIBLE_MAX` of its
+    unit (none for a unit not listed)."""
+    return positive(unit, hi=PLAUSIBLE_MAX.get(unit), **kw)
+
+
 def vehicle_schema(own: dict, coefficients: dict, mu: float, after_contact: dict) -> dict:
     """The parameter table of a vehicle's data file (``vehicle.toml``): what every
     vehicle has (name, title, model file; the linear contact's keys; suspension, points,
@@ -177,7 +189,7 @@ def vehicle_schema(own: dict, coefficients: dict, mu: float, after_contact: dict
     creep ``coefficients``, its default friction coefficient ``mu`` and the tables
     ``after_contact``. The order is the data file's (a resolved config is written in it)."""
     from railmj.core.constants import FLANGE_CLEARANCE, FLYWHEEL_RADIUS, MU_MAX
-    from railmj.core.schema import Choice, Names, Num, Table, Text, positive
+    from railmj.core.schema import Choice, Names, Table, Text
 
     return {
         "name": Text(),
@@ -189,13 +201,13 @@ def vehicle_schema(own: dict, coefficients: dict, mu: float, after_contact: dict
             "base_cone_angle": Num("-"),
             "kind": Choice(("linear", "profiles"), default="linear"),
             "profiles": profile_contact_schema(),
-            "contact_angle_constant": positive("-"),
-            "normal_load": positive("N"),
+            "contact_angle_constant": physical("-"),
+            "normal_load": physical("N"),
             **coefficients,
             "creep": Choice(("full", "half"), default="full"),
             "law": Choice(("linear", "johnson-vermeulen"), default="linear"),
             "mu": Num("-", lo=0.0, hi=MU_MAX, lo_open=True, default=mu),
-            "flange_clearance": positive("m", default=FLANGE_CLEARANCE),
+            "flange_clearance": physical("m", default=FLANGE_CLEARANCE),
             "flange_stiffness": Num("N/m", lo=0.0, default=0.0),
         },
         **after_contact,
@@ -203,10 +215,10 @@ def vehicle_schema(own: dict, coefficients: dict, mu: float, after_contact: dict
         "points": Table(default={}),
         "ride_points": Names(default=None),
         "inerter": {
-            "radius": positive("m", default=FLYWHEEL_RADIUS),
-            "end_stiffness": positive("N/m", default=None),
+            "radius": physical("m", default=FLYWHEEL_RADIUS),
+            "end_stiffness": physical("N/m", default=None),
             "end_damping": Num("N s/m", lo=0.0, default=None),
-            "end_inertance": positive("kg", default=None),
+            "end_inertance": physical("kg", default=None),
         },
     }
 

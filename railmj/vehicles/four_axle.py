@@ -13,19 +13,19 @@ import mujoco
 
 from railmj.contact.linear_wheelset import LinearWheelset
 from railmj.core.constants import MU_ASSESSMENT
-from railmj.core.schema import Num, positive
-from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, vehicle_schema
+from railmj.core.schema import Num
+from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, physical, vehicle_schema
 
 __all__ = ["FourAxleVehicle"]
 
 
 def _inertias() -> dict:
     return {
-        "mass": positive("kg"),
-        "roll_inertia": positive("kg m^2"),
-        "pitch_inertia": positive("kg m^2"),
-        "yaw_inertia": positive("kg m^2"),
-        "height": positive("m"),
+        "mass": physical("kg"),
+        "roll_inertia": physical("kg m^2"),
+        "pitch_inertia": physical("kg m^2"),
+        "yaw_inertia": physical("kg m^2"),
+        "height": physical("m"),
     }
 
 
@@ -52,23 +52,23 @@ class FourAxleVehicle(Vehicle):
         {
             "carbody": _inertias(),
             "bogie": _inertias(),
-            "wheelset": {"mass": positive("kg"), "yaw_inertia": positive("kg m^2")},
+            "wheelset": {"mass": physical("kg"), "yaw_inertia": physical("kg m^2")},
             "geometry": {
-                "bogie_semi_spacing": positive("m"),
-                "semi_wheelbase": positive("m"),
-                "half_gauge": positive("m"),
-                "rolling_radius": positive("m"),
-                "bush_semi_spacing": positive("m"),
-                "primary_vertical_semi_spacing": positive("m"),
-                "secondary_semi_spacing": positive("m"),
-                "yaw_damper_semi_spacing": positive("m"),
-                "secondary_height": positive("m"),
-                "primary_lateral_height": positive("m"),
+                "bogie_semi_spacing": physical("m"),
+                "semi_wheelbase": physical("m"),
+                "half_gauge": physical("m"),
+                "rolling_radius": physical("m"),
+                "bush_semi_spacing": physical("m"),
+                "primary_vertical_semi_spacing": physical("m"),
+                "secondary_semi_spacing": physical("m"),
+                "yaw_damper_semi_spacing": physical("m"),
+                "secondary_height": physical("m"),
+                "primary_lateral_height": physical("m"),
             },
         },
-        {"f11": positive("N"), "f22": positive("N"), "f23": Num("N m", lo=0.0)},
+        {"f11": physical("N"), "f22": physical("N"), "f23": Num("N m", lo=0.0)},
         MU_ASSESSMENT,
-        {"bump_stop": {"clearance": positive("m"), "stiffness": Num("N/m", lo=0.0)}},
+        {"bump_stop": {"clearance": physical("m"), "stiffness": Num("N/m", lo=0.0)}},
     )
 
     def _g(self, key: str) -> float:

@@ -15,8 +15,8 @@ import mujoco
 from railmj.contact.coefficients import seed_creep_coefficients
 from railmj.contact.linear_wheelset import LinearWheelset
 from railmj.core.constants import MU
-from railmj.core.schema import Num, positive
-from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, vehicle_schema
+from railmj.core.schema import Num
+from railmj.vehicles.base import Body, SiteSpec, Vehicle, Wheelset, physical, vehicle_schema
 
 __all__ = ["TwoAxleVehicle"]
 
@@ -36,22 +36,22 @@ class TwoAxleVehicle(Vehicle):
     #: the parameter table of ``vehicle.toml`` (suspension and points checked apart)
     SCHEMA = vehicle_schema(
         {
-            "carbody": {"mass": positive("kg"), "yaw_inertia": positive("kg m^2")},
-            "wheelset": {"mass": positive("kg"), "yaw_inertia": positive("kg m^2")},
+            "carbody": {"mass": physical("kg"), "yaw_inertia": physical("kg m^2")},
+            "wheelset": {"mass": physical("kg"), "yaw_inertia": physical("kg m^2")},
             "geometry": {
-                "semi_wheelbase": positive("m"),
-                "half_gauge": positive("m"),
-                "long_semi_spacing": positive("m"),
-                "rolling_radius": positive("m"),
-                "carbody_height": positive("m", default=1.6),
+                "semi_wheelbase": physical("m"),
+                "half_gauge": physical("m"),
+                "long_semi_spacing": physical("m"),
+                "rolling_radius": physical("m"),
+                "carbody_height": physical("m", default=1.6),
             },
         },
         {
-            "youngs_modulus": positive("Pa"),
+            "youngs_modulus": physical("Pa"),
             "poisson_ratio": Num("-", lo=0.0, hi=0.5, hi_open=True),
-            "C11": positive("-"),
-            "C22": positive("-"),
-            "C23": positive("-"),
+            "C11": physical("-"),
+            "C22": physical("-"),
+            "C23": physical("-"),
         },
         MU,
         {},

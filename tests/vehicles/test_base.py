@@ -74,3 +74,23 @@ def test_static_wheel_loads_carry_the_whole_weight():
     assert Q.sum() == pytest.approx(weight, rel=1e-9)
     np.testing.assert_allclose(Q[:, 0], Q[:, 1], rtol=1e-9)
     np.testing.assert_allclose(_vehicle().static_wheel_loads(), ref.TWO_AXLE["N"], rtol=1e-15)
+
+
+@pytest.mark.parametrize(
+    "setting,names",
+    [
+        ("vehicle.wheelset.mass=1e30", ["vehicle.wheelset.mass", "1e+06] [kg]", "1e+30 kg"]),
+        ("vehicle.carbody.mass=32000000", ["vehicle.carbody.mass", "[kg]"]),  # g for kg
+        ("vehicle.geometry.semi_wheelbase=1250", ["vehicle.geometry.semi_wheelbase", "[m]"]),
+    ],
+    ids=["1e30-kg", "grams-for-kg", "mm-for-m"],
+)
+def test_a_physical_field_beyond_any_vehicle_is_refused(setting, names):
+    """A vehicle's masses, inertias and lengths have plausibility bounds far above any
+    railway vehicle (vehicles.base.PLAUSIBLE_MAX): a unit error is refused, naming the
+    field, the bound and the unit."""
+    from tests.clihelp import railmj
+
+    r = railmj("run", "examples/ride.toml", "--set", setting)
+    assert r.returncode == 2 and "internal error" not in r.stderr, r.stderr
+    assert all(n in r.stderr for n in names), r.stderr
