@@ -341,11 +341,16 @@ def _slope(text: str, name: str) -> float:
         if ":" in t:
             one, n = t.split(":", 1)
             return float(one) / float(n)
-        return float(t)
+        slope = float(t)
     except (ValueError, ZeroDivisionError):
         raise ParameterError(
             f"{name} must be '1:N' (e.g. 1:40) or a slope [-], got {text!r}"
         ) from None
+    if abs(slope) >= 1.0:  # "40" meant 1:40: a rail is never inclined by 45 degrees
+        raise ParameterError(
+            f"{name} is a slope [-] or '1:N', got {text!r}: for 1 in {text} give 1:{text}"
+        )
+    return slope
 
 
 def _mm(name: str, value: float) -> float:

@@ -320,6 +320,7 @@ GEOMETRY_OPTIONS = [
     (["--flange-back", "inf"], ["--flange-back", "inf", "mm"]),
     (["--rail-inclination", "1:0"], ["--rail-inclination", "'1:0'"]),
     (["--rail-inclination", "steep"], ["--rail-inclination", "'steep'"]),
+    (["--rail-inclination", "40"], ["--rail-inclination", "'40'", "give 1:40"]),
     (["--rail-inclination", "1:nan"], ["rail_inclination", "nan", "[-]"]),
     (["--plot", "taken/plot.png"], ["--plot", "'taken'", "is a file"]),
     (["--plot", "."], ["--plot", "is a folder"]),
