@@ -8,7 +8,8 @@ from pathlib import Path
 
 from railmj.assess.names import ASSESSMENT
 from railmj.core.errors import ConfigError, DataFileNotFoundError
-from railmj.core.keys import STUDY_SEARCHES, SUMMARY
+from railmj.core.keys import HISTORY, STUDY_SEARCHES, SUMMARY
+from railmj.core.schema import shown
 from railmj.io.report.assessment import assessment_page
 from railmj.io.report.page import load_matplotlib
 from railmj.io.report.study import study_page
@@ -19,6 +20,8 @@ def _load_json(path: Path, what: str) -> dict:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise ConfigError(f"{what} {str(path)!r} is not readable JSON: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{what} {str(path)!r} nests its JSON too deeply") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{what} {str(path)!r} must hold a JSON object")
     return data
@@ -64,7 +67,16 @@ def build_report(folder: str | Path, out: str | Path | None = None) -> dict:
             from railmj.core.errors import OutputError
 
             raise OutputError(f"--out {str(target)!r}: {exc.strerror or exc}") from None
-    page = study_page(d, data, Figure) if kind == "study" else assessment_page(d, data, Figure)
+    try:
+        page = study_page(d, data, Figure) if kind == "study" else assessment_page(d, data, Figure)
+    except (AttributeError, TypeError, KeyError, IndexError, ValueError, RecursionError) as exc:
+        # what railmj wrote always renders: this folder's files were edited by hand (or
+        # come from another version), which is the user's to fix, not an internal error
+        source = ASSESSMENT if kind == "assessment" else f"{SUMMARY} or {HISTORY}"
+        raise ConfigError(
+            f"report folder {str(d)!r}: {source} does not hold what railmj writes (edited "
+            f"by hand, or from another version?): {type(exc).__name__}: {shown(str(exc))}"
+        ) from None
     figures = []
     for name, png in page.figures:
         p = target.with_name(f"{target.stem}_{name}.png")

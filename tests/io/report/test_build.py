@@ -77,3 +77,35 @@ def test_build_report_refuses_unreadable_json_naming_the_file(tmp_path):
     with pytest.raises(DataFileNotFoundError, match="is a file, not a folder"):
         build_report(tmp_path / "summary.json")
     assert not (tmp_path / "report.html").exists()
+
+
+@pytest.mark.parametrize(
+    "name,content",
+    [
+        ("summary.json", json.dumps({"job": "x", "searches": 5})),
+        (
+            "summary.json",
+            json.dumps({"job": "x", "searches": [{"search": "a", "stop": 3, "rank": "z"}]}),
+        ),
+        ("summary.json", "[" * 100000 + "]" * 100000),
+        ("assessment.json", json.dumps({"status": "passed", "checks": "none"})),
+    ],
+    ids=["searches-not-a-list", "bad-search-entry", "deep", "checks-not-a-list"],
+)
+def test_a_hand_corrupted_folder_is_refused_naming_its_files(tmp_path, name, content):
+    """A summary or assessment edited by hand into something railmj never writes is a
+    clean refusal (exit 2) naming the folder's file, not an internal error; no page is
+    written."""
+    (tmp_path / name).write_text(content)
+    r = railmj("report", tmp_path)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "internal error" not in r.stderr and name.split(".")[0] in r.stderr, r.stderr
+    assert not (tmp_path / "report.html").exists()
+
+
+def test_a_history_that_is_not_utf8_is_refused(tmp_path):
+    (tmp_path / "summary.json").write_text(json.dumps({"job": "x", "searches": []}))
+    (tmp_path / "history.csv").write_bytes(b"search,objective\n\xff\xfe,1\n")
+    r = railmj("report", tmp_path)
+    assert r.returncode == 2 and "internal error" not in r.stderr, r.stderr
+    assert "history.csv" in r.stderr
