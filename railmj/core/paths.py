@@ -32,11 +32,25 @@ def mjcf_path(*parts: str) -> Path:
     return p
 
 
-def _as_path(path, what: str) -> Path:
+#: the longest file name and path the system takes [bytes] (POSIX NAME_MAX, PATH_MAX)
+NAME_MAX, PATH_MAX = 255, 4096
+
+
+def _as_path(path, what: str, error: type = DataFileNotFoundError) -> Path:
     if not isinstance(path, str | os.PathLike) or not str(path).strip():
-        raise DataFileNotFoundError(f"{what} must be a file path, got {path!r}")
+        raise error(f"{what} must be a file path, got {path!r}")
     if "\x00" in str(path):
-        raise DataFileNotFoundError(f"{what} must be a file path, got {str(path)!r} (a NUL byte)")
+        raise error(f"{what} must be a file path, got {str(path)!r} (a NUL byte)")
+    size = len(os.fsencode(os.fspath(path)))
+    if size >= PATH_MAX:
+        raise error(f"{what} is a path of {size} bytes, longer than the system's {PATH_MAX}")
+    for part in Path(path).parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            name = part if len(part) <= 40 else f"{part[:30]}..."
+            raise error(
+                f"{what}: the name {name!r} is {len(os.fsencode(part))} bytes long, longer "
+                f"than the system's {NAME_MAX}"
+            )
     return Path(path)
 
 
@@ -83,7 +97,7 @@ def output_file(path, what: str, make_parents: bool = False) -> Path:
     writable (checked by writing a probe), else :class:`~railmj.core.errors.OutputError`.
     With ``make_parents`` the folder may be missing (the writer creates it): its nearest
     existing ancestor must be a writable folder."""
-    p = _as_path(path, what)
+    p = _as_path(path, what, OutputError)
     if p.is_dir():
         raise OutputError(f"{what} {str(p)!r} is a folder; give a file name")
     if make_parents:
@@ -102,7 +116,11 @@ def output_folder_target(path, what: str) -> tuple[Path, Path]:
     """Check that ``path`` can be an output folder: it is a writable folder, or it
     does not exist and its nearest existing ancestor is a writable folder. Returns
     ``(path, that ancestor)``; raises :class:`~railmj.core.errors.OutputError`."""
-    p = _as_path(path, what)
+    p = _as_path(path, what, OutputError)
+    if p.is_symlink() and not p.exists():
+        raise OutputError(
+            f"{what} {str(p)!r} is a symbolic link to {os.readlink(p)!r}, which does not exist"
+        )
     if p.exists() and not p.is_dir():
         raise OutputError(f"{what} {str(p)!r} is a file, not a folder")
     anc = p

@@ -624,3 +624,25 @@ def test_bad_command_line_values_are_refused(box, args, names):
 def test_a_config_nested_too_deeply_is_refused(box):
     cfg = box.write("deep.toml", "x = " + "[" * 3000 + "]" * 3000 + "\n")
     refused(box.call("run", cfg), "deep.toml", "nests its tables or arrays too deeply")
+
+
+@pytest.mark.parametrize(
+    "option,path,names",
+    [
+        ("--out", "a" * 300, ["--out", "300 bytes long", "255"]),
+        ("--out", "/".join(["b" * 200] * 25), ["--out", "5024 bytes", "4096"]),
+        ("--rerun", "c" * 300 + ".rrd", ["--rerun", "304 bytes long"]),
+    ],
+    ids=["long-name", "long-path", "long-rerun-name"],
+)
+def test_a_path_too_long_for_the_system_is_refused(box, option, path, names):
+    cfg = box.write("run.toml", "[simulation]\nduration = 1.0\nsettle = 0.5\n")
+    refused(box.call("run", cfg, option, path), *names)
+
+
+def test_out_that_is_a_dangling_symlink(box):
+    (box.path / "dangling").symlink_to(box.path / "nowhere" / "x")
+    cfg = box.write("run.toml", "[simulation]\nduration = 1.0\nsettle = 0.5\n")
+    refused(
+        box.call("run", cfg, "--out", "dangling"), "'dangling'", "symbolic link", "does not exist"
+    )
