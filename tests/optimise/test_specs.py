@@ -42,11 +42,13 @@ def test_the_psd_is_the_default_of_a_job_that_constrains_the_ride():
 
 
 def test_the_shipped_studies_are_pinned_to_their_realisation():
-    for name in ("four_axle_pys", "two_axle_ride", "two_axle_ride_two_tracks",
-                 "two_axle_tradeoff"):  # fmt: skip
+    for name in ("two_axle_ride", "two_axle_ride_two_tracks", "two_axle_tradeoff"):
         path = ROOT / "optimise" / f"{name}.toml"
         assert 'measure = "realisation"' in path.read_text()
         assert "ride" not in load_job(path).base, name
+    # study 3 constrains the ride on the frequency method: the PSD, its default
+    study3 = load_job(ROOT / "optimise" / "four_axle_pys.toml")
+    assert study3.base["ride"] == {"measure": "psd"}
 
 
 @pytest.mark.parametrize(
