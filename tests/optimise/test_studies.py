@@ -16,8 +16,10 @@ import pytest
 from railmj.analysis.frequency import frequency_run
 from railmj.analysis.linear import critical_speed, vehicle_at
 from railmj.core.errors import ConfigError
+from railmj.core.keys import SUMMARY
 from railmj.optimise import candidate_config, evaluate, load_job, run_job
 from railmj.sim.runconfig import resolve_config
+from tests.clihelp import ROOT, railmj
 from tests.optimise.jobs import (
     BASE2,
     BASE4,
@@ -311,3 +313,51 @@ def test_static_stiffness_constraint_rejects_a_parallel_spring():
     with pytest.raises(ConfigError, match="static_stiffness.primary_lateral.unit must be 'N/m'"):
         job["constraints"]["static_stiffness"]["primary_lateral"]["unit"] = "kN/m"
         load_job(job)
+
+
+# ------------------------------------------------- the committed results of the studies
+
+RESULTS = ROOT / "optimise" / "results"
+
+
+def _script(name: str):
+    """A study's table script (optimise/<name>.py), imported from its file."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "optimise" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_readme_and_docs_tables_are_the_committed_summaries():
+    """The tables in README.md and docs/studies.md are what the table scripts print from
+    the committed summaries (optimise/results/<study>/), so anyone can check them
+    without re-running the studies."""
+    readme = (ROOT / "README.md").read_text()
+    studies = (ROOT / "docs" / "studies.md").read_text()
+    s1 = json.loads((RESULTS / "study1" / SUMMARY).read_text())
+    assert _script("two_axle_ride_table").markdown(s1) in readme
+    pys = _script("four_axle_pys_table")
+    table = pys.rows(RESULTS / "study3")
+    for text in (readme, studies):
+        assert pys.markdown(table) in text
+    assert pys.spread_markdown(table) in studies
+
+
+def test_every_committed_best_design_still_loads_and_one_still_runs():
+    """Every committed best_<search>.toml resolves as a run config; study 1's best
+    design run by ``railmj run --method frequency`` gives the RMS its summary records."""
+    from railmj.core.tables import load_toml
+
+    for study in ("study1", "study3"):
+        summary = json.loads((RESULTS / study / SUMMARY).read_text())
+        names = [r["vehicle_config"] for r in summary["searches"] if r["feasible"]]
+        assert names and sorted(names) == sorted(p.name for p in (RESULTS / study).glob("best_*"))
+        for name in names:
+            resolve_config(load_toml(RESULTS / study / name))
+    s1 = json.loads((RESULTS / "study1" / SUMMARY).read_text())
+    best = next(r for r in s1["searches"] if r["rank"] == 1)
+    r = railmj("run", RESULTS / "study1" / best["vehicle_config"], "--method", "frequency")
+    assert r.returncode == 0, r.stderr
+    assert f"RMS lateral acceleration (cog) : {best['rms']:.4g} m/s^2" in r.stdout
