@@ -343,7 +343,8 @@ def load_job(job: str | Path | Mapping) -> Job:
     if assess:
         resolved["assess"] = assess
     recheck = _recheck_spec(src.get("recheck"), base, method)
-    resolved["recheck"] = {k: v for k, v in recheck.items() if k in RECHECK_DEFAULTS}
+    # as given (defaults filled), and why it is off where the track has no seed
+    resolved["recheck"] = {k: v for k, v in recheck.items() if k in (*RECHECK_DEFAULTS, "why")}
     loaded = Job(
         head.get("name", "railmj job"),
         method,
