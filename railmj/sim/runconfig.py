@@ -78,13 +78,21 @@ MAX_POSITION = 1.0e9
 #: largest |initial displacement| of a coordinate [m or rad]
 MAX_INITIAL = 1.0
 
+#: slowest speed a run takes [m/s]: the creep forces go as 1/V, and below a walking pace
+#: the linear contact model (and the time step it sets) means nothing
+MIN_SPEED = 0.1
+#: longest run [s] (115 days): beyond it the step count overflows before it is refused
+MAX_DURATION = 1.0e7
+#: smallest time step [s]: a subnormal one makes the step count infinite
+MIN_TIMESTEP = 1.0e-6
+
 SIMULATION_SCHEMA = {
-    "speed": Num("m/s", default=31.0, lo=0.0, lo_open=True, hi=200.0),
-    "duration": Num("s", default=30.0, lo=0.0, lo_open=True),
+    "speed": Num("m/s", default=31.0, lo=MIN_SPEED, hi=200.0),
+    "duration": Num("s", default=30.0, lo=0.0, lo_open=True, hi=MAX_DURATION),
     "settle": Num("s", default=5.0, lo=0.0),
     "start": Num("m", default="auto", auto=True, lo=-MAX_POSITION, hi=MAX_POSITION),
     "integrator": Choice(("auto", "rk4", "implicitfast", "implicit", "euler"), default="auto"),
-    "timestep": Num("s", default="auto", auto=True, lo=0.0, lo_open=True, hi=0.1),
+    "timestep": Num("s", default="auto", auto=True, lo=MIN_TIMESTEP, hi=0.1),
     "metrics_window": NumList(Num("s", lo=0.0), default=[]),
     "divergence_limit": Num("m", default=0.5, lo=0.0, lo_open=True),
     "max_memory": Num("GiB", default=MAX_MEMORY_GIB, lo=0.0, lo_open=True),

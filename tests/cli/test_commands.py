@@ -59,7 +59,7 @@ def test_resolved_config_reruns_identically(tmp_path):
     [
         ("track.kind=nope", "unknown track kind 'nope'"),
         ("vehicle.suspension.lateral.layout=Ly9", "layout must be one of"),
-        ("simulation.speed=-5", r"simulation.speed must be in (0, 200] [m/s], got -5"),
+        ("simulation.speed=-5", r"simulation.speed must be in [0.1, 200] [m/s], got -5"),
         ("simulation.speed=true", "simulation.speed must be a number [m/s], got True"),
         ("vehicle.name=three-axle", "vehicle.name must be one of ['two-axle', 'four-axle']"),
         ("vehicle.ride_points=['roof']", "vehicle.ride_points names 'roof'"),
@@ -70,7 +70,7 @@ def test_resolved_config_reruns_identically(tmp_path):
             "simulation.sped=3",
             "unknown key 'simulation.sped' (did you mean 'speed'?); known keys of simulation",
         ),
-        ("vehicle.carbody.mass=-3", "vehicle.carbody.mass must be > 0 [kg], got -3"),
+        ("vehicle.carbody.mass=-3", "vehicle.carbody.mass must be in (0, 1e+06] [kg], got -3"),
         ("vehicle.suspension.lateral.c=-1", "damper c must be >= 0 [N s/m], got -1"),
     ],
 )

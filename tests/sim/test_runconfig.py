@@ -95,9 +95,9 @@ def test_unknown_simulation_key_lists_the_known_keys():
 @pytest.mark.parametrize(
     "sim,parts",
     [
-        ({"speed": 0}, ["simulation.speed", "(0, 200]", "m/s"]),
+        ({"speed": 0}, ["simulation.speed", "[0.1, 200]", "m/s"]),
         ({"speed": 200.5}, ["simulation.speed", "200.5", "m/s"]),
-        ({"timestep": 0.2}, ["simulation.timestep", "(0, 0.1]", "[s]"]),
+        ({"timestep": 0.2}, ["simulation.timestep", "[1e-06, 0.1]", "[s]"]),
         ({"integrator": "rk5"}, ["simulation.integrator", "'rk5'", "'rk4'"]),
         ({"max_steps": 0}, ["simulation.max_steps", ">= 1"]),
         ({"initial": {"y1": 1.5}}, ["simulation.initial.y1", "[-1, 1]", "m or rad"]),
