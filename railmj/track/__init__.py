@@ -48,7 +48,7 @@ from .base import (
     register_track_kind,
     track_kinds,
 )
-from .geometry import Curve, Kink, cant_angle, cant_deficiency, curve_factory
+from .geometry import Curve, Kink, Straight, cant_angle, cant_deficiency, curve_factory
 from .measured import MeasuredTrack, read_measured_csv, write_measured_csv
 from .random_tracks import SPECTRA, Harmonics, RandomTrack, SpectralTrack, draw_harmonics
 from .spectra import (
@@ -71,6 +71,7 @@ __all__ = [
     "GridTrack",
     "Harmonics",
     "Kink",
+    "Straight",
     "MeasuredTrack",
     "RandomTrack",
     "SpectralTrack",
@@ -102,6 +103,7 @@ def _register_builtins() -> None:
     register_track_kind("measured", keyword_factory(MeasuredTrack, "measured"), replace=True)
     register_track_kind("curve", curve_factory, replace=True)
     register_track_kind("kink", keyword_factory(Kink, "kink"), replace=True)
+    register_track_kind("straight", keyword_factory(Straight, "straight"), replace=True)
     register_track_kind("sum", keyword_factory(SumTrack, "sum"), replace=True)
 
 

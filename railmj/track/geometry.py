@@ -267,6 +267,26 @@ def curve_factory(config: Mapping[str, Any]) -> Curve:
     return _CURVE_BY_LENGTHS(config)
 
 
+class Straight(Track):
+    """Straight, perfect track (kind ``straight``, no keys): every channel zero at every
+    s. For free responses (a wheelset released from an offset, the decreasing-speed
+    hunting test) and as the base of a ``sum``, instead of a curve of huge radius.
+
+    Examples
+    --------
+    >>> float(Straight().sample(12.0).lateral), Straight().describe()
+    (0.0, {'kind': 'straight'})
+    """
+
+    kind = "straight"
+
+    def sample(self, s: np.ndarray) -> TrackSample:
+        return TrackSample.zeros(np.shape(s))
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "straight"}
+
+
 class Kink(Track):
     """Triangular lateral alignment kink (kind ``kink``).
 

@@ -5,6 +5,7 @@ exact slopes and lengths, the triangular kink, and the refusals naming field and
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -186,3 +187,14 @@ def test_a_curve_s_cant_as_an_angle_or_as_a_height_not_both():
         make_track({**base, "radius": 6e5})
     with pytest.raises(ParameterError, match=r"curve.steady must be <= 100000 \[m\]"):
         make_track({**base, "steady": 1e6})
+
+
+def test_the_straight_kind_is_zero_everywhere_and_refuses_keys():
+    """``straight``: every channel zero at every s (the free wheelset's track, instead
+    of a curve of huge radius, which is now refused as a radius in mm)."""
+    t = make_track({"kind": "straight"})
+    smp = t.sample(np.linspace(-100.0, 5000.0, 11))
+    for f in dataclasses.fields(smp):
+        assert not np.any(getattr(smp, f.name)), f.name
+    with pytest.raises(TrackError, match="unknown key 'radius' for track kind 'straight'"):
+        make_track({"kind": "straight", "radius": 1e9})

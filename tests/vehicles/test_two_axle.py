@@ -105,14 +105,7 @@ def test_single_wheelset_kinematic_frequency():
     """A free wheelset on linear conicity oscillates at V / Lambda (Klingel)."""
     Vs = 5.0
     cfg = {
-        "track": {
-            "kind": "curve",
-            "radius": 1e9,
-            "cant": 0.0,
-            "transition_in": 1.0,
-            "steady": 1000.0,
-            "transition_out": 1.0,
-        },
+        "track": {"kind": "straight"},
         "simulation": {
             "speed": Vs,
             "duration": 12.0,
