@@ -343,6 +343,8 @@ def test_the_readme_and_docs_tables_are_the_committed_summaries():
     for text in (readme, studies):
         assert pys.markdown(table) in text
     assert pys.spread_markdown(table) in studies
+    seed2 = pys.rows(RESULTS / "study3_seed2")
+    assert pys.markdown(seed2) in studies and pys.spread_markdown(seed2) in studies
 
 
 def test_every_committed_best_design_still_loads_and_one_still_runs():
@@ -350,7 +352,7 @@ def test_every_committed_best_design_still_loads_and_one_still_runs():
     design run by ``railmj run --method frequency`` gives the RMS its summary records."""
     from railmj.core.tables import load_toml
 
-    for study in ("study1", "study3"):
+    for study in ("study1", "study3", "study3_seed2"):
         summary = json.loads((RESULTS / study / SUMMARY).read_text())
         names = [r["vehicle_config"] for r in summary["searches"] if r["feasible"]]
         assert names and sorted(names) == sorted(p.name for p in (RESULTS / study).glob("best_*"))
