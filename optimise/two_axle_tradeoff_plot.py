@@ -7,7 +7,9 @@ Reads ``summary.json`` of ``optimise/two_axle_tradeoff.toml`` and writes, next t
 * ``tradeoff.csv``: one row per design (layout, longitudinal layout, creep, Kx [N/m],
   steady-curving T-gamma [N], tuned RMS lateral carbody acceleration [m/s²]);
 * ``gains.json``: the comfort gain at equal T-gamma of each design family over the
-  default family Ly1+Lx1 (same creep level), ``1 - RMS / RMS(Ly1+Lx1)``.
+  default family Ly1+Lx1 (same creep level), ``1 - RMS / RMS(Ly1+Lx1)``, and at the
+  default Kx its spread over the job's recheck realisations (the same gain on each
+  realisation no search saw: mean, sample std, min, max).
 
 Equal T-gamma: the steady-curving T-gamma of a design depends only on its static
 stiffnesses (Kx, Ky) and the creep level, so designs at the same Kx have the same
@@ -29,8 +31,11 @@ import sys
 from pathlib import Path
 
 from railmj.core.keys import (
+    ENSEMBLE_VALUES,
+    RECHECK_RMS,
     SEARCH_ASSESS,
     SEARCH_FEASIBLE,
+    SEARCH_RECHECK,
     STUDY_SEARCHES,
     SUMMARY,
     TGAMMA_MEAN,
@@ -57,9 +62,41 @@ def load(out: Path) -> list[dict]:
             rows.append({**_key(r), "tgamma": None, "rms": None})
             continue
         rows.append(
-            {**_key(r), "tgamma": r[SEARCH_ASSESS]["curving"][TGAMMA_MEAN], "rms": r["rms"]}
+            {
+                **_key(r),
+                "tgamma": r[SEARCH_ASSESS]["curving"][TGAMMA_MEAN],
+                "rms": r["rms"],
+                "rms_realisations": r.get(SEARCH_RECHECK, {})
+                .get(RECHECK_RMS, {})
+                .get(ENSEMBLE_VALUES),
+            }
         )
     return rows
+
+
+def realisation_gains(rows: list[dict]) -> dict:
+    """At the default Kx, each family's gain over Ly1+Lx1 on each recheck realisation
+    (``1 - RMS / RMS(Ly1+Lx1)`` on the same realisation): mean, sample std, min, max."""
+    import numpy as np
+
+    at = {
+        (r["creep"], r["layout"], r["longitudinal"]): r["rms_realisations"]
+        for r in rows
+        if r["Kx"] == DEFAULT_KX and r.get("rms_realisations")
+    }
+    out = {}
+    for (creep, ly, lx), v in sorted(at.items()):
+        ref = at.get((creep, "Ly1", "Lx1"))
+        if (ly, lx) == ("Ly1", "Lx1") or ref is None:
+            continue
+        g = 1.0 - np.asarray(v) / np.asarray(ref)
+        out[f"{ly}+{lx} ({creep} creep)"] = {
+            "mean": float(g.mean()),
+            "std": float(g.std(ddof=1)),
+            "min": float(g.min()),
+            "max": float(g.max()),
+        }
+    return out
 
 
 def _key(r: dict) -> dict:
@@ -162,17 +199,31 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     rows = load(args.out)
     with (args.out / "tradeoff.csv").open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["layout", "longitudinal", "creep", "Kx", "tgamma", "rms"])
+        w = csv.DictWriter(
+            f,
+            fieldnames=["layout", "longitudinal", "creep", "Kx", "tgamma", "rms"],
+            extrasaction="ignore",
+        )
         w.writeheader()
         w.writerows(rows)
     fam = families(rows)
     g = gains(fam)
+    spread = realisation_gains(rows)
+    for name, v in spread.items():
+        g.setdefault(name, {})["gain_at_default_kx_realisations"] = v
     (args.out / "gains.json").write_text(json.dumps(g, indent=2))
     for name, v in g.items():
         at = v["gain_at_default_kx"]
+        sp = v.get("gain_at_default_kx_realisations")
+        on = (
+            f"   on other realisations {sp['mean'] * 100:.1f} ± {sp['std'] * 100:.1f} % "
+            f"({sp['min'] * 100:.1f} .. {sp['max'] * 100:.1f} %)"
+            if sp
+            else ""
+        )
         print(
             f"{name:24s} gain at Kx 1e6: {at * 100 if at is not None else float('nan'):6.1f} %"
-            f"   over the sweep {v['gain_min'] * 100:6.1f} .. {v['gain_max'] * 100:6.1f} %"
+            f"   over the sweep {v['gain_min'] * 100:6.1f} .. {v['gain_max'] * 100:6.1f} %{on}"
         )
     if args.png:
         plot(fam, args.png)
