@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from railmj.core.keys import (
     PEAK_LATERAL_ACCEL,
+    REPORT,
+    REPORT_FIGURES,
     RMS_LATERAL_ACCEL,
     RMS_LATERAL_ACCEL_WD,
     RMS_VERTICAL_ACCEL,
@@ -73,7 +75,7 @@ ASSESSMENT_ARRAYS = "assessment.npz"
 ASSESSMENT_CONFIG = "assessment_config.toml"
 """The run config as assessed, the contact decided."""
 #: the files of an assessment's output folder
-ASSESS_FILES = (ASSESSMENT, ASSESSMENT_ARRAYS, ASSESSMENT_CONFIG)
+ASSESS_FILES = (ASSESSMENT, ASSESSMENT_ARRAYS, ASSESSMENT_CONFIG, REPORT, REPORT_FIGURES)
 
 # -- verdicts (a check's ``verdict``) and the assessment's ``status``
 PASS = "pass"

@@ -35,6 +35,8 @@ __all__ = [
     "RECHECK_RMS_RATIO",
     "RECHECK_SEEDS",
     "RECORDING",
+    "REPORT",
+    "REPORT_FIGURES",
     "RMS_LATERAL_ACCEL",
     "RMS_LATERAL_ACCEL_PSD",
     "RMS_LATERAL_ACCEL_WD",
@@ -219,10 +221,18 @@ BEST_GLOB = "best_*.toml"
 MANIFEST = ".railmj-outputs.json"
 """The list of the files a job wrote into its folder (railmj's too, whatever their name)."""
 
+REPORT = "report.html"
+"""The page ``railmj report DIR`` writes into a study's or an assessment's folder."""
+REPORT_FIGURES = "report_*.png"
+"""The report's figures beside it."""
+
 #: the files of a run's output folder (``railmj run --out``), time or frequency domain
 RUN_FILES = (SUMMARY, TIMESERIES, CONFIG)
 #: the files of an optimisation job's output folder (``railmj optimise --out``)
-OPTIMISE_FILES = (SUMMARY, HISTORY, SEARCHES, JOB, CHECKPOINT, RECORDING, BEST_GLOB)
+#: (a report of the folder describes its results: a new job removes the old one)
+OPTIMISE_FILES = (
+    SUMMARY, HISTORY, SEARCHES, JOB, CHECKPOINT, RECORDING, BEST_GLOB, REPORT, REPORT_FIGURES,
+)  # fmt: skip
 
 # -- the ride over the track's statistics and each track component's share (run
 # summary of a frequency-domain run; the optimiser's ride results)

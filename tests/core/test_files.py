@@ -198,10 +198,12 @@ def test_a_new_job_removes_an_older_jobs_files(box):
     out = box.path / "out"
     assert cli("optimise", a, "--out", out, "--workers", "1", "--no-replay")[0] == 0
     assert (out / "best_Ly1.toml").exists()
+    assert cli("report", out)[0] == 0 and (out / "report.html").exists()  # of job a's results
     (out / "notes.txt").write_text("the user's own file")
     rc, _, err = cli("optimise", b, "--out", out, "--workers", "1", "--no-replay")
     assert rc == 0, err
     assert not (out / "best_Ly1.toml").exists()  # of job a: removed, not mixed in
+    assert not (out / "report.html").exists() and not list(out.glob("report_*.png"))
     assert (out / "best_Ly2.toml").exists() and (out / "notes.txt").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert [s["search"] for s in summary["searches"]] == ["Ly2"]

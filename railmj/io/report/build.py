@@ -8,7 +8,7 @@ from pathlib import Path
 
 from railmj.assess.names import ASSESSMENT
 from railmj.core.errors import ConfigError, DataFileNotFoundError
-from railmj.core.keys import HISTORY, STUDY_SEARCHES, SUMMARY
+from railmj.core.keys import HISTORY, REPORT, STUDY_SEARCHES, SUMMARY
 from railmj.core.schema import shown
 from railmj.io.report.assessment import assessment_page
 from railmj.io.report.page import load_matplotlib
@@ -41,7 +41,7 @@ def build_report(folder: str | Path, out: str | Path | None = None) -> dict:
             f"report folder {str(d)!r} "
             + ("is a file, not a folder" if d.exists() else "does not exist")
         )
-    target = output_file(Path(out) if out else d / "report.html", "--out", make_parents=True)
+    target = output_file(Path(out) if out else d / REPORT, "--out", make_parents=True)
     if (d / ASSESSMENT).is_file():
         kind = "assessment"
         data = _load_json(d / ASSESSMENT, "assessment")
