@@ -404,6 +404,12 @@ def _cmd_optimise(args) -> int:
         if args.resume and ckpt.exists():
             input_file(ckpt, "checkpoint")
         if not args.resume:
+            if ckpt.is_file():  # never discarded silently
+                print(
+                    f"railmj optimise: {str(ckpt)!r} is an earlier job's checkpoint; this job "
+                    "starts afresh and removes it (--resume continues a checkpoint instead)",
+                    file=sys.stderr,
+                )
             folder.clear()
         summary = run_job(
             job,

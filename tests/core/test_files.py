@@ -202,6 +202,7 @@ def test_a_new_job_removes_an_older_jobs_files(box):
     (out / "notes.txt").write_text("the user's own file")
     rc, _, err = cli("optimise", b, "--out", out, "--workers", "1", "--no-replay")
     assert rc == 0, err
+    assert "earlier job's checkpoint" in err and "--resume" in err  # not discarded silently
     assert not (out / "best_Ly1.toml").exists()  # of job a: removed, not mixed in
     assert not (out / "report.html").exists() and not list(out.glob("report_*.png"))
     assert (out / "best_Ly2.toml").exists() and (out / "notes.txt").exists()
