@@ -171,8 +171,14 @@ def prepare(
     if contact_info["kind"] == "profiles":
         pc = c["profiles"]
         contact_info.update(wheel=pc["wheel"], rail=pc["rail"], law=pc["law"])
-        lg = vehicle.wheelsets[0].contact.linear_geometry()
-        contact_info["equivalent_conicity_1mm"] = float(lg.conicity)
+        from railmj.contact.conicity import equivalent_conicity
+
+        wc = vehicle.wheelsets[0].contact
+        # the conicity the linearisation uses (Δr linearised over |y| <= 1 mm) is not
+        # EN 15302's equivalent conicity at 1 mm amplitude: both, each by its name
+        contact_info["conicity_linearised_1mm"] = float(wc.linear_geometry().conicity)
+        en = equivalent_conicity(wc.table, [1e-3, 3e-3])
+        contact_info["equivalent_conicity_en15302"] = {"1mm": float(en[0]), "3mm": float(en[1])}
     else:
         contact_info.update(law=c.get("law", "linear"), conicity=float(c["conicity"]))
     flange = flange_angle(params, rc.data_dir)

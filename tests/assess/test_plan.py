@@ -48,3 +48,26 @@ def test_linear_contact_takes_70_degrees():
     assert plan.contact["kind"] == "linear"
     assert plan.flange["value"] == pytest.approx(math.radians(70.0), rel=1e-15)
     assert "70" in plan.flange["source"]
+
+
+@pytest.mark.slow_without_native
+def test_the_contact_reports_each_conicity_by_its_name(quick):
+    """The linearisation's conicity (Δr linearised over |y| <= 1 mm) and EN 15302's
+    equivalent conicity at 1 and 3 mm amplitude are different quantities: each is
+    reported under its own name, the EN 15302 values from the vehicle's own contact
+    table by the standard's integration method."""
+    from railmj.analysis.compiled import vehicle_at
+    from railmj.contact.conicity import equivalent_conicity, equivalent_conicity_3mm, linearised
+    from railmj.core.tables import load_toml
+    from tests.assess.quick import EXAMPLE
+
+    _, _, a = quick
+    c = a["contact"]
+    assert "equivalent_conicity_1mm" not in c
+    plan = A.prepare(load_toml(EXAMPLE))
+    table = vehicle_at(plan.params, 30.0, data_dir=plan.data_dir).wheelsets[0].contact.table
+    assert c["conicity_linearised_1mm"] == pytest.approx(linearised(table).conicity, rel=1e-12)
+    en = c["equivalent_conicity_en15302"]
+    assert en["1mm"] == pytest.approx(float(equivalent_conicity(table, [1e-3])[0]), rel=1e-12)
+    assert en["3mm"] == pytest.approx(equivalent_conicity_3mm(table), rel=1e-9)
+    assert abs(en["1mm"] - c["conicity_linearised_1mm"]) > 0.01  # not the same quantity
