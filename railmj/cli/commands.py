@@ -9,6 +9,8 @@ import time
 
 from railmj.core.errors import ConfigError, ResourceError
 from railmj.core.keys import (
+    FLANGE_CONTACT_SHARE,
+    FLANGE_Y_MAX_ABS,
     LEAST_DAMPED_MODE,
     LEAST_DAMPING_RATIO,
     POINT_PEAK_A_Y,
@@ -72,6 +74,20 @@ def _print_summary(summary: dict, out=None) -> None:
         print(
             f"    {k:<12} T-gamma {w['tgamma']:9.4f} N   Y {w['Y_mean'] / 1e3:8.3f} kN   "
             f"Q {w['Q_mean'] / 1e3:8.3f} kN   Y/Q max {w['Y/Q_max']:.3f}",
+            file=out,
+        )
+    flange = {k: w for k, w in summary["wheels"].items() if w.get(FLANGE_CONTACT_SHARE)}
+    if any(FLANGE_CONTACT_SHARE in w for w in summary["wheels"].values()):
+        print(
+            "  flange contact : "
+            + (
+                "; ".join(
+                    f"{k} {100 * w[FLANGE_CONTACT_SHARE]:.0f} % of the window, flange force Y "
+                    f"up to {w[FLANGE_Y_MAX_ABS] / 1e3:.1f} kN, Y/Q max {w['Y/Q_max']:.3f}"
+                    for k, w in flange.items()
+                )
+                or "none (every wheel on its tread)"
+            ),
             file=out,
         )
 

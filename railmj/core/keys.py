@@ -12,6 +12,8 @@ __all__ = [
     "BEST_GLOB",
     "CHECKPOINT",
     "CONFIG",
+    "FLANGE_CONTACT_SHARE",
+    "FLANGE_Y_MAX_ABS",
     "HISTORY",
     "JOB",
     "LEAST_DAMPED_MODE",
@@ -99,6 +101,12 @@ RMS_LATERAL_ACCEL_PSD = "rms_lateral_accel_psd"
 """Frequency-domain run: :data:`RMS_LATERAL_ACCEL` from the track's PSD [m/s²]."""
 RMS_LATERAL_ACCEL_WD_PSD = "rms_lateral_accel_wd_psd"
 """Frequency-domain run: :data:`RMS_LATERAL_ACCEL_WD` from the track's PSD [m/s²]."""
+
+# -- keys of each wheel's table (``wheels.<name>`` of the run summary), real profiles
+FLANGE_CONTACT_SHARE = "flange_contact_share"
+"""Share of the metrics window with the wheel's flange in contact with the rail [-]."""
+FLANGE_Y_MAX_ABS = "flange_Y_max_abs"
+"""Largest lateral force of the flange contact, wheel on rail [N]."""
 
 # -- keys of each ride point's table (``points.<name>`` of the run summary)
 POINT_RMS_A_Y = "rms_a_y"

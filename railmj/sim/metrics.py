@@ -24,6 +24,8 @@ from railmj.core.keys import (
     ENSEMBLE_STD,
     ENSEMBLE_VALUES,
     ENSEMBLE_WORST_SEED,
+    FLANGE_CONTACT_SHARE,
+    FLANGE_Y_MAX_ABS,
     PEAK_LATERAL_ACCEL,
     POINT_PEAK_A_Y,
     POINT_RMS_A_Y,
@@ -131,6 +133,11 @@ def summarise(
                 "Q_max": float(Q.max()),
                 "Y/Q_max": float(yq.max()),
             }
+            if f"Y_flange@{w}" in signals:  # real profiles: the flange's own contact point
+                yf = signals[f"Y_flange@{w}"]
+                on = np.abs(yf) > 0.0
+                wheels[w][FLANGE_CONTACT_SHARE] = float(np.mean(on))
+                wheels[w][FLANGE_Y_MAX_ABS] = float(np.max(np.abs(yf)))
     sumY = {ws.name: float(np.max(np.abs(signals[f"sumY@{ws.name}"]))) for ws in vehicle.wheelsets}
     tgv = np.array(list(tg_mean.values()))
     out: dict[str, Any] = {

@@ -223,6 +223,12 @@ def test_flange_contact_in_the_tight_curve(tight_curve):
     assert np.mean(sig["Q@w1_right"][m]) > np.mean(sig["Q@w1_left"][m]) + 10e3
     s = r.summary()
     assert s["wheels"]["w1_right"]["Y/Q_max"] == pytest.approx(yq["w1_right"], rel=1e-9)
+    # the summary names the wheels in flange contact: share of the window, largest force
+    w1r, w2r = s["wheels"]["w1_right"], s["wheels"]["w2_right"]
+    on = np.mean(np.abs(sig["Y_flange@w1_right"][m]) > 0)
+    assert w1r["flange_contact_share"] == pytest.approx(on) and on > 0.9
+    assert w1r["flange_Y_max_abs"] == pytest.approx(np.max(np.abs(sig["Y_flange@w1_right"][m])))
+    assert w2r["flange_Y_max_abs"] < 100.0
 
 
 @pytest.mark.slow_without_native
