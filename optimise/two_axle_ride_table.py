@@ -22,13 +22,13 @@ from railmj.core.keys import (
     RECHECK_LONG,
     RECHECK_RMS,
     RECHECK_RMS_RATIO,
-    RECHECK_SEEDS,
     SEARCH_EVALUATIONS,
     SEARCH_NAME,
     SEARCH_OBJECTIVE,
     SEARCH_PARAMETERS,
     SEARCH_RANK,
     SEARCH_RECHECK,
+    SEEDS,
     STUDY_SEARCHES,
     SUMMARY,
 )
@@ -43,7 +43,7 @@ def markdown(summary: dict, first: str = "Ly1") -> str:
         (r for r in summary[STUDY_SEARCHES] if r.get(SEARCH_RANK)), key=lambda r: r[SEARCH_RANK]
     )
     ref = next(r[SEARCH_OBJECTIVE] for r in rows if r[SEARCH_NAME] == first)
-    seeds = next((r[SEARCH_RECHECK][RECHECK_SEEDS] for r in rows if SEARCH_RECHECK in r), [])
+    seeds = next((r[SEARCH_RECHECK][SEEDS] for r in rows if SEARCH_RECHECK in r), [])
     other = f"seeds {seeds[0]}–{seeds[-1]}" if seeds else "other seeds"
     lines = [
         "| rank | layout | RMS [m/s²] | vs Ly1 | tuned elements | evaluations | "

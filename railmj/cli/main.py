@@ -159,7 +159,9 @@ def main(argv: list[str] | None = None) -> int:
     for opt in _PATH_OPTIONS:  # an empty path is a mistake, not "no path"
         v = getattr(args, opt.lstrip("-").replace("-", "_"), None)
         if isinstance(v, str) and not v.strip():
-            print(f"railmj {args.command}: error: {opt} must not be empty, got {v!r}", file=sys.stderr)
+            print(
+                f"railmj {args.command}: error: {opt} must not be empty, got {v!r}", file=sys.stderr
+            )
             return 2
     try:
         from railmj.core.errors import install_mujoco_warnings

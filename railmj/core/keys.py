@@ -35,7 +35,6 @@ __all__ = [
     "RECHECK_LONG",
     "RECHECK_RMS",
     "RECHECK_RMS_RATIO",
-    "RECHECK_SEEDS",
     "RECORDING",
     "REPORT",
     "REPORT_FIGURES",
@@ -47,6 +46,7 @@ __all__ = [
     "RMS_VERTICAL_ACCEL_WB",
     "RUN_FILES",
     "SEARCHES",
+    "SEEDS",
     "SEARCH_ASSESS",
     "SEARCH_BINDING",
     "SEARCH_COLLAPSED_LAYOUT",
@@ -166,8 +166,8 @@ SEARCH_RECHECK = "recheck"
 """The best design evaluated again on realisations its search never saw and on a long
 track (``[recheck]``): the ``RECHECK_*`` keys below, each spread a table ``values``
 (one per realisation), ``mean``, ``std``, ``min``, ``max`` and ``long``."""
-RECHECK_SEEDS = "seeds"
-"""The realisations' track seeds."""
+SEEDS = "seeds"
+"""The track seeds of the realisations a table rests on (a recheck's, an ensemble's)."""
 RECHECK_LONG = "long"
 """What the long track is: ``psd`` (the expected RMS over the track's PSDs) or
 ``track xN`` (the track and the run N times longer, one realisation)."""
@@ -261,8 +261,6 @@ RIDE_ENSEMBLE = "ride_ensemble"
 realisations: the ``ENSEMBLE_*`` keys below."""
 SHARE_CROSS = "cross_terms"
 """In ``ride_shares``: twice the mean product of two components' responses, as a share."""
-ENSEMBLE_SEEDS = "seeds"
-"""The ensemble's track seeds."""
 ENSEMBLE_VALUES = "values"
 """The ride measure of each member, in the order of the seeds [m/s^2]."""
 ENSEMBLE_MEAN = "mean"
@@ -282,7 +280,6 @@ __all__ += [
     "ENSEMBLE_MAX",
     "ENSEMBLE_MEAN",
     "ENSEMBLE_MIN",
-    "ENSEMBLE_SEEDS",
     "ENSEMBLE_STATISTIC",
     "ENSEMBLE_STD",
     "ENSEMBLE_VALUES",

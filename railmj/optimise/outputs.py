@@ -21,7 +21,6 @@ from railmj.core.keys import (
     HISTORY,
     RECHECK_ERROR,
     RECHECK_LONG,
-    RECHECK_SEEDS,
     RECORDING,
     RIDE_SHARES,
     RIDE_SHARES_PSD,
@@ -40,6 +39,7 @@ from railmj.core.keys import (
     SEARCH_STOP,
     SEARCH_VEHICLE_CONFIG,
     SEARCHES,
+    SEEDS,
     STUDY_NONLINEAR,
     STUDY_RANKING,
     STUDY_REFERENCE,
@@ -203,7 +203,7 @@ def _write_outputs(
     if None in rechecked:
         ref = rechecked[None]
         summary[STUDY_REFERENCE_RECHECK] = {
-            RECHECK_SEEDS: job.recheck["seeds"],
+            SEEDS: job.recheck["seeds"],
             RECHECK_LONG: long_label(job.recheck),
             **{k: ref[k] for k in ("rms", "rms_long", RECHECK_ERROR) if k in ref},
         }

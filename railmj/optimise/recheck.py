@@ -29,11 +29,11 @@ from railmj.core.keys import (
     RECHECK_LONG,
     RECHECK_RMS,
     RECHECK_RMS_RATIO,
-    RECHECK_SEEDS,
     RIDE_ENSEMBLE,
     RIDE_SHARES,
     RIDE_SHARES_PSD,
     RMS_LATERAL_ACCEL,
+    SEEDS,
 )
 from railmj.core.tables import tree_copy
 from railmj.optimise.evaluation import _grid_configs, _is_failure, _ride
@@ -115,7 +115,7 @@ def recheck_summary(job, raw: Mapping, ref: Mapping, constraints: Sequence[float
     that do not depend on the track are taken as they are: stability, static stiffness)
     and ``table`` (:func:`railmj.optimise.outputs._constraint_table`: the values by name)."""
     spec = job.recheck
-    entry: dict = {RECHECK_SEEDS: list(spec["seeds"]), RECHECK_LONG: long_label(spec)}
+    entry: dict = {SEEDS: list(spec["seeds"]), RECHECK_LONG: long_label(spec)}
     if RECHECK_ERROR in raw or RECHECK_ERROR in ref:
         entry[RECHECK_ERROR] = raw.get(RECHECK_ERROR) or f"base vehicle: {ref[RECHECK_ERROR]}"
         return entry

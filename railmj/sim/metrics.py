@@ -19,7 +19,6 @@ from railmj.core.keys import (
     ENSEMBLE_MAX,
     ENSEMBLE_MEAN,
     ENSEMBLE_MIN,
-    ENSEMBLE_SEEDS,
     ENSEMBLE_STATISTIC,
     ENSEMBLE_STD,
     ENSEMBLE_VALUES,
@@ -38,6 +37,7 @@ from railmj.core.keys import (
     RMS_LATERAL_ACCEL_WD,
     RMS_VERTICAL_ACCEL,
     RMS_VERTICAL_ACCEL_WB,
+    SEEDS,
     SUMMARY_UNITS,
     TGAMMA_MEAN,
     TGAMMA_PER_WHEEL,
@@ -169,7 +169,7 @@ def ensemble_summary(seeds: Sequence[int], values: Sequence[float], statistic: s
     v = np.asarray(values, dtype=float)
     worst = int(np.argmax(v))
     return {
-        ENSEMBLE_SEEDS: [int(s) for s in seeds],
+        SEEDS: [int(s) for s in seeds],
         ENSEMBLE_VALUES: [float(x) for x in v],
         ENSEMBLE_MEAN: float(np.mean(v)),
         ENSEMBLE_STD: float(np.std(v, ddof=1)) if v.size > 1 else 0.0,

@@ -24,7 +24,6 @@ from railmj.core.keys import (
     RECHECK_LONG,
     RECHECK_RMS,
     RECHECK_RMS_RATIO,
-    RECHECK_SEEDS,
     RIDE_SHARES,
     RIDE_SHARES_PSD,
     SEARCH_ASSESS,
@@ -39,6 +38,7 @@ from railmj.core.keys import (
     SEARCH_STARTS,
     SEARCH_STOP,
     SEARCH_VEHICLE_CONFIG,
+    SEEDS,
     SHARE_CROSS,
     STUDY_NONLINEAR,
     STUDY_SEARCHES,
@@ -200,7 +200,7 @@ def _spread_tables(page: Page, ranked, ounit: str) -> None:
     checked = [r for r in ranked if isinstance(r.get(SEARCH_RECHECK), Mapping)]
     if checked:
         first = checked[0][SEARCH_RECHECK]
-        seeds = first.get(RECHECK_SEEDS) or []
+        seeds = first.get(SEEDS) or []
         page.h("Recheck on other realisations")
         page.p(
             f"Each best design run again on {len(seeds)} track realisations its search never "
