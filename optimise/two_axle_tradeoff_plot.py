@@ -158,6 +158,62 @@ def gains(fam: dict) -> dict:
     return out
 
 
+def all_gains(rows: list[dict]) -> dict:
+    """:func:`gains` of the families, each with its spread over the recheck's
+    realisations at the default Kx (:func:`realisation_gains`)."""
+    g = gains(families(rows))
+    for name, v in realisation_gains(rows).items():
+        g.setdefault(name, {})["gain_at_default_kx_realisations"] = v
+    return g
+
+
+#: the docs' table: its rows (family, label) in order
+TABLE_ROWS = [
+    ("Ly1+Lx2", "Ly1 + HALL bush (Lx2)"),
+    ("Ly2+Lx1", "Ly2"),
+    ("Ly4+Lx1", "Ly4"),
+    ("Ly5+Lx1", "Ly5"),
+    ("Ly6+Lx1", "Ly6"),
+    ("Ly6+Lx2", "Ly6 + HALL bush"),
+    ("Ly3+Lx1", "Ly3"),
+]
+
+
+def _pct(v: float) -> str:
+    return f"{v * 100:.1f}".replace("-", "\u2212") + " %"
+
+
+def markdown(g: dict) -> str:
+    """docs/studies.md's gain table: per family and creep level the gain at the default
+    Kx, its range over the sweep and its spread over the recheck's realisations."""
+    head = ["design"]
+    for creep in ("full", "half"):
+        head += [
+            f"{creep} creep, Kx = 1 MN/m",
+            "over the sweep",
+            "on 10 other realisations, mean ± std (min – max)",
+        ]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for fam, label in TABLE_ROWS:
+        cells = [label]
+        for creep in ("full", "half"):
+            v = g.get(f"{fam} ({creep} creep)")
+            if v is None or v.get("gain_at_default_kx") is None:
+                cells += ["—", "—", "—"]
+                continue
+            sp = v.get("gain_at_default_kx_realisations")
+            cells += [
+                _pct(v["gain_at_default_kx"]),
+                f"{_pct(v['gain_min'])[:-2]} – {_pct(v['gain_max'])}",
+                f"{_pct(sp['mean'])[:-2]} ± {sp['std'] * 100:.1f} ({_pct(sp['min'])[:-2]} – "
+                f"{_pct(sp['max'])})"
+                if sp
+                else "—",
+            ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def plot(fam: dict, png: Path) -> None:
     import matplotlib
 
@@ -207,10 +263,7 @@ def main(argv=None) -> int:
         w.writeheader()
         w.writerows(rows)
     fam = families(rows)
-    g = gains(fam)
-    spread = realisation_gains(rows)
-    for name, v in spread.items():
-        g.setdefault(name, {})["gain_at_default_kx_realisations"] = v
+    g = all_gains(rows)
     (args.out / "gains.json").write_text(json.dumps(g, indent=2))
     for name, v in g.items():
         at = v["gain_at_default_kx"]
@@ -225,6 +278,8 @@ def main(argv=None) -> int:
             f"{name:24s} gain at Kx 1e6: {at * 100 if at is not None else float('nan'):6.1f} %"
             f"   over the sweep {v['gain_min'] * 100:6.1f} .. {v['gain_max'] * 100:6.1f} %{on}"
         )
+    print()
+    print(markdown(g))
     if args.png:
         plot(fam, args.png)
         print(f"wrote {args.png}")

@@ -352,7 +352,7 @@ def test_every_committed_best_design_still_loads_and_one_still_runs():
     design run by ``railmj run --method frequency`` gives the RMS its summary records."""
     from railmj.core.tables import load_toml
 
-    for study in ("study1", "study3", "study3_seed2"):
+    for study in ("study1", "study2", "study3", "study3_seed2"):
         summary = json.loads((RESULTS / study / SUMMARY).read_text())
         names = [r["vehicle_config"] for r in summary["searches"] if r["feasible"]]
         assert names and sorted(names) == sorted(p.name for p in (RESULTS / study).glob("best_*"))
@@ -363,3 +363,12 @@ def test_every_committed_best_design_still_loads_and_one_still_runs():
     r = railmj("run", RESULTS / "study1" / best["vehicle_config"], "--method", "frequency")
     assert r.returncode == 0, r.stderr
     assert f"RMS lateral acceleration (cog) : {best['rms']:.4g} m/s^2" in r.stdout
+
+
+def test_the_study2_gain_table_is_the_committed_summary():
+    """docs/studies.md's comfort-gain table (with the gains' spread over the recheck's
+    realisations) is what the plot script computes from optimise/results/study2."""
+    plot = _script("two_axle_tradeoff_plot")
+    g = plot.all_gains(plot.load(RESULTS / "study2"))
+    assert plot.markdown(g) in (ROOT / "docs" / "studies.md").read_text()
+    assert g == json.loads((RESULTS / "study2" / "gains.json").read_text())
