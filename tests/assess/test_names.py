@@ -39,7 +39,9 @@ def test_array_names_are_distinct_and_start_with_their_case():
 
 def test_files_parts_verdicts_and_statuses_are_distinct():
     files = N.ASSESS_FILES
-    assert len(set(files)) == len(files) == 3 and N.ASSESSMENT == files[0]
+    assert len(set(files)) == len(files) and N.ASSESSMENT == files[0]
+    assert {N.ASSESSMENT_ARRAYS, N.ASSESSMENT_CONFIG} < set(files)
+    assert {N.REPORT, N.REPORT_FIGURES} < set(files)  # a new assessment removes the old page
     parts = [N.LINEAR_STABILITY, N.RIDE, N.PEAK_COUNTING, N.STABILITY, N.CURVE_TRANSITION,
              N.KINK, N.TRACK_FRIENDLINESS]  # fmt: skip
     assert len(set(parts)) == len(parts)
