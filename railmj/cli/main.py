@@ -156,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    for opt in _PATH_OPTIONS:  # an empty path is a mistake, not "no path"
+    for opt in _NONEMPTY_OPTIONS:  # an empty path is a mistake, not "no path"
         v = getattr(args, opt.lstrip("-").replace("-", "_"), None)
         if isinstance(v, str) and not v.strip():
             print(
@@ -193,8 +193,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
-#: the options of every command that name a file or a folder
-_PATH_OPTIONS = ("--out", "--rerun", "--plot", "--acceptance-line", "--scheduler")
+#: the options of every command that name a file, a folder or an address (never empty)
+_NONEMPTY_OPTIONS = ("--out", "--rerun", "--plot", "--acceptance-line", "--scheduler")
 
 #: the exit status of a command whose output pipe was closed: 128 + SIGPIPE, what a shell
 #: reports for a tool that SIGPIPE stopped

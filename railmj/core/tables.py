@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from railmj.core.errors import ConfigError, DataFileNotFoundError
-from railmj.core.schema import ANY, check_keys
+from railmj.core.schema import ANY, check_keys, did_you_mean
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -77,7 +77,7 @@ def apply_overrides(config: dict, items: Iterable[str], allowed: Mapping | None 
                     where = ".".join(path[:depth]) or "top level"
                     raise ConfigError(
                         f"unknown --set key {'.'.join(path)!r}: {part!r} is not a key of "
-                        f"{where}; known keys: {sorted(ref)}"
+                        f"{where}; known keys: {sorted(ref)}{did_you_mean(part, ref)}"
                     )
                 ref = ref[part]
             if last:

@@ -79,6 +79,15 @@ def test_unknown_override_key_names_it_and_lists_the_known_keys():
         apply_overrides({}, ["simlation.speed=3"], allowed)
 
 
+def test_a_mistyped_override_key_gets_a_did_you_mean():
+    """``--set`` checks its keys as the validation layer does: the closest known key."""
+    allowed = {"simulation": {"speed": None, "duration": None}, "track": {}}
+    with pytest.raises(ConfigError, match=r"\(did you mean 'speed'\?\)$"):
+        apply_overrides({}, ["simulation.sped=3"], allowed)
+    with pytest.raises(ConfigError, match=r"\(did you mean 'simulation'\?\)$"):
+        apply_overrides({}, ["simlation.speed=3"], allowed)
+
+
 # ------------------------------------------------------- tree_copy, deep_merge
 
 
